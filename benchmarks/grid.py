@@ -1,0 +1,116 @@
+"""Run a list of rlbench configurations one after another and collect their summaries.
+
+Each run is ``python -m rlbench.run <overrides>`` in its own process with a wall-clock budget: at
+the budget it gets SIGTERM, finishes its chunk, writes everything and says ``complete: false``.
+The collected JSON holds every summary with the exact command and the device.
+
+  python benchmarks/grid.py --small                       # CPU check (two quick runs)
+  python benchmarks/grid.py --runs benchmarks/runs_ppo.txt --out benchmarks/results/ppo_h100.json
+
+A runs file has one run a line: ``<label> <budget seconds> <hydra overrides...>``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import signal
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from benchmarks.common import environment_record, print_table  # noqa: E402
+
+SMALL_RUNS = [
+    ("quick_ppo", 600, ["algo=ppo", "experiment=quick", "seeds=2"]),
+    ("quick_sac", 600, ["algo=sac", "experiment=quick", "seeds=2"]),
+]
+
+
+def read_runs(path: str):
+    runs = []
+    with open(path) as f:
+        for line in f:
+            line = line.split("#", 1)[0].strip()
+            if line:
+                label, budget, *overrides = shlex.split(line)
+                runs.append((label, int(budget), overrides))
+    return runs
+
+
+def run_one(label: str, budget: int, overrides: list[str], out_dir: str) -> dict:
+    run_dir = os.path.join(out_dir, label)
+    cmd = [sys.executable, "-m", "rlbench.run", *overrides, f"hydra.run.dir={run_dir}"]
+    t0 = time.perf_counter()
+    log = open(os.path.join(out_dir, f"{label}.log"), "w")
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    try:
+        proc.wait(timeout=budget)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGTERM)  # the run stops after its chunk and writes its results
+        try:
+            proc.wait(timeout=90)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    log.close()
+    wall = time.perf_counter() - t0
+    summary_path = os.path.join(run_dir, "summary.json")
+    summary = json.load(open(summary_path)) if os.path.exists(summary_path) else None
+    return {
+        "label": label,
+        "command": "python -m rlbench.run " + " ".join(overrides),
+        "returncode": proc.returncode,
+        "process_wall_seconds": wall,
+        "summary": summary,
+    }
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--small", action="store_true", help="two quick CPU runs")
+    p.add_argument("--runs", help="runs file: <label> <budget s> <overrides...> per line")
+    p.add_argument("--work", default="runs/grid", help="where the run directories go")
+    p.add_argument("--out", default=None, help="JSON path for the collected summaries")
+    args = p.parse_args(argv)
+    runs = SMALL_RUNS if args.small else read_runs(args.runs)
+    os.makedirs(args.work, exist_ok=True)
+    results = []
+    for label, budget, overrides in runs:
+        print(f"[grid] {label}: {' '.join(overrides)} (budget {budget} s)", flush=True)
+        results.append(run_one(label, budget, overrides, args.work))
+        s = results[-1]["summary"] or {}
+        print(
+            f"[grid] {label}: {s.get('final_return_mean')} complete={s.get('complete')}", flush=True
+        )
+    record = {**environment_record(sys.argv), "runs": results}
+    out = args.out or os.path.join(args.work, "grid.json")
+    with open(out, "w") as f:
+        json.dump(record, f, indent=2)
+    rows = []
+    for r in results:
+        s = r["summary"] or {}
+        rows.append(
+            {
+                "run": r["label"],
+                "return": f"{s.get('final_return_mean', float('nan')):.0f} ± "
+                f"{s.get('final_return_std', float('nan')):.0f}"
+                if s
+                else "failed",
+                "steps/seed": s.get("env_steps_per_seed", 0),
+                "complete": s.get("complete"),
+                "compile_s": s.get("compile_seconds", float("nan")),
+                "run_s": s.get("run_seconds", float("nan")),
+                "steps/s": s.get("env_steps_per_second", float("nan")),
+            }
+        )
+    print_table(rows, ["run", "return", "steps/seed", "complete", "compile_s", "run_s", "steps/s"])
+    return record
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,26 @@
+# python -m rlbench.run algo=ppo|ppo_base|sac env=hopper|halfcheetah [experiment=NAME] [key=value ...]
+defaults:
+  - _self_
+  - algo: ppo            # ppo (GAE + minibatches) | ppo_base (returns-to-go, the study's base PPO) | sac
+  - env: hopper          # hopper | halfcheetah (Gymnasium v4 semantics on MJX)
+  - experiment: null     # a preset: paper_<algo>_<env>, tuned_<algo>_<env>, quick
+  - optional experiment_algo: ${experiment}_${algo}  # per-algorithm part of a preset, if any
+
+seeds: 5                 # independent trials, all in one vmapped XLA program
+seed: 0                  # base key; trial i uses fold_in(PRNGKey(seed), i)
+total_steps: 1000000     # environment steps per trial
+chunk_iterations: 0      # iterations per jitted chunk between progress updates (0 = about 20 chunks)
+checkpoint_every: 1      # chunks between checkpoints (0 = only at the end)
+out_dir: runs            # run directories go under here
+resume: null             # a run directory to continue from its last checkpoint
+matmul_precision: highest  # highest | default (TF32 on GPUs hurts RL; keep highest unless measured)
+
+hydra:
+  run:
+    dir: ${out_dir}/${now:%Y-%m-%d}/${now:%H-%M-%S}_${algo.name}_${env.name}
+  sweep:
+    dir: ${out_dir}/${now:%Y-%m-%d}/${now:%H-%M-%S}_sweep
+    subdir: ${hydra.job.num}_${algo.name}_${env.name}
+  job:
+    chdir: false
+  output_subdir: null

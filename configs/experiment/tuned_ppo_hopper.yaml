@@ -1,0 +1,28 @@
+# @package _global_
+# Massively parallel PPO on hopper: thousands of environments per seed, short rollouts, a learned
+# std and observation normalisation (in the spirit of Brax's MJX PPO settings).
+defaults:
+  - override /algo: ppo
+  - override /env: hopper
+
+seeds: 5
+total_steps: 50000000
+algo:
+  num_envs: 2048
+  rollout_steps: 16
+  num_epochs: 4
+  num_minibatches: 32
+  learning_rate: 3.0e-4
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.001
+  max_grad_norm: 1.0
+  learn_std: true
+  init_std: 1.0
+  normalize_obs: true
+  actor_hidden: [256, 256]
+  critic_hidden: [256, 256, 256]
+  activation: silu
+  anneal_lr: true
+  eval_every: 100
+  eval_episodes: 8

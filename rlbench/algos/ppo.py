@@ -1,0 +1,287 @@
+"""PPO, both of the study's variants, as pure functions of one state record.
+
+``make_train(cfg, env)(key) -> (state, metrics)`` runs a whole training of one seed; seeds are
+added from outside with ``jax.vmap`` (see ``rlbench.parallel``). ``env`` is a ``TrainEnv``.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import optax
+from flax import struct
+
+from rlbench import ops
+from rlbench.config import PPOConfig
+from rlbench.envs import TimeStep, TrainEnv
+from rlbench.networks import GaussianPolicy, ValueNet
+from rlbench.normalize import RunningStats, apply_stats, init_stats, update_stats
+from rlbench.training import episode_stats, evaluate, scan_iterations
+
+
+@struct.dataclass
+class PPOState:
+    """Everything one seed's PPO carries from iteration to iteration."""
+
+    params: dict  # {"actor": ..., "critic": ...}
+    opt_state: optax.OptState
+    obs_stats: RunningStats
+    env_state: TimeStep  # leaves [num_envs, ...]
+    key: jax.Array
+    env_steps: jax.Array  # [] int32
+    episodes: jax.Array  # [] int32
+    diverged: jax.Array  # [] bool: a loss or parameter became non-finite
+
+
+class Transition(NamedTuple):
+    """One rollout step of every environment: leaves [num_envs, ...] (stacked to [T, num_envs])."""
+
+    obs: jax.Array
+    action: jax.Array
+    log_prob: jax.Array
+    value: jax.Array
+    reward: jax.Array
+    terminated: jax.Array
+    truncated: jax.Array
+    final_obs: jax.Array
+    done_return: jax.Array
+    done_length: jax.Array
+
+
+def networks(cfg: PPOConfig, action_size: int) -> tuple[GaussianPolicy, ValueNet]:
+    actor = GaussianPolicy(
+        cfg.actor_hidden, action_size, cfg.activation, cfg.learn_std, cfg.init_std
+    )
+    return actor, ValueNet(cfg.critic_hidden, cfg.activation)
+
+
+def learning_rate_schedule(cfg: PPOConfig) -> optax.Schedule:
+    if not cfg.anneal_lr:
+        return optax.constant_schedule(cfg.learning_rate)
+    updates = cfg.num_iterations * cfg.num_epochs * cfg.num_minibatches
+    return optax.linear_schedule(cfg.learning_rate, 0.0, updates)
+
+
+def optimizer(cfg: PPOConfig) -> optax.GradientTransformation:
+    adam = optax.adam(learning_rate_schedule(cfg), eps=1e-5)
+    if cfg.max_grad_norm > 0:
+        return optax.chain(optax.clip_by_global_norm(cfg.max_grad_norm), adam)
+    return adam
+
+
+def gaussian_log_prob(action: jax.Array, mean: jax.Array, log_std: jax.Array) -> jax.Array:
+    """Diagonal Gaussian log-density; [..., A] -> [...]."""
+    z = (action - mean) * jnp.exp(-log_std)
+    return jnp.sum(-0.5 * jnp.square(z) - log_std - 0.5 * jnp.log(2.0 * jnp.pi), axis=-1)
+
+
+def gaussian_entropy(log_std: jax.Array) -> jax.Array:
+    """[..., A] -> [...]."""
+    return jnp.sum(log_std + 0.5 * (1.0 + jnp.log(2.0 * jnp.pi)), axis=-1)
+
+
+def init(cfg: PPOConfig, env: TrainEnv, key: jax.Array) -> PPOState:
+    key, actor_key, critic_key, env_key = jax.random.split(key, 4)
+    actor, critic = networks(cfg, env.action_size)
+    dummy = jnp.zeros((env.observation_size,))
+    params = {"actor": actor.init(actor_key, dummy), "critic": critic.init(critic_key, dummy)}
+    env_state = jax.vmap(env.reset)(jax.random.split(env_key, cfg.num_envs))
+    return PPOState(
+        params=params,
+        opt_state=optimizer(cfg).init(params),
+        obs_stats=init_stats(env.observation_size),
+        env_state=env_state,
+        key=key,
+        env_steps=jnp.zeros((), jnp.int32),
+        episodes=jnp.zeros((), jnp.int32),
+        diverged=jnp.zeros((), bool),
+    )
+
+
+def _stats(cfg: PPOConfig, state: PPOState) -> RunningStats | None:
+    return state.obs_stats if cfg.normalize_obs else None
+
+
+def rollout(cfg: PPOConfig, env: TrainEnv, state: PPOState) -> tuple[PPOState, Transition]:
+    """Collect ``rollout_steps`` steps from each of ``num_envs`` environments: leaves [T, E, ...]."""
+    actor, critic = networks(cfg, env.action_size)
+    stats = _stats(cfg, state)
+
+    def one_step(carry, _):
+        ts, key = carry
+        key, act_key = jax.random.split(key)
+        obs = apply_stats(stats, ts.obs)
+        mean, log_std = actor.apply(state.params["actor"], obs)
+        action = mean + jnp.exp(log_std) * jax.random.normal(act_key, mean.shape)
+        log_prob = gaussian_log_prob(action, mean, log_std)
+        value = critic.apply(state.params["critic"], obs)
+        nxt = jax.vmap(env.step)(ts, jnp.clip(action, -1.0, 1.0))
+        tr = Transition(
+            ts.obs,
+            action,
+            log_prob,
+            value,
+            nxt.reward * cfg.reward_scale,
+            nxt.terminated,
+            nxt.truncated,
+            nxt.final_obs,
+            nxt.done_return,
+            nxt.done_length,
+        )
+        return (nxt, key), tr
+
+    (ts, key), traj = jax.lax.scan(
+        one_step, (state.env_state, state.key), None, length=cfg.rollout_steps
+    )
+    return state.replace(env_state=ts, key=key), traj
+
+
+def advantages_and_targets(
+    cfg: PPOConfig, traj: Transition, next_values: jax.Array
+) -> tuple[jax.Array, jax.Array]:
+    """[T, E] advantages and value targets for either variant."""
+    if cfg.variant == "gae":
+        return ops.gae(
+            traj.reward,
+            traj.value,
+            next_values,
+            traj.terminated,
+            traj.truncated,
+            cfg.gamma,
+            cfg.gae_lambda,
+        )
+    returns = ops.returns_to_go(
+        traj.reward, next_values, traj.terminated, traj.truncated, cfg.gamma
+    )
+    return returns - traj.value, returns
+
+
+def loss(cfg: PPOConfig, action_size: int, params: dict, batch: dict, stats) -> tuple:
+    """Total loss L = L_clip + c1 L_VF - c2 S on a minibatch (leaves [N, ...]), with diagnostics."""
+    actor, critic = networks(cfg, action_size)
+    obs = apply_stats(stats, batch["obs"])
+    mean, log_std = actor.apply(params["actor"], obs)
+    log_prob = gaussian_log_prob(batch["action"], mean, log_std)
+    adv = batch["advantage"]
+    if cfg.normalize_advantages:
+        adv = ops.normalize(adv)
+    policy_loss, clip_frac = ops.clipped_surrogate(log_prob, batch["log_prob"], adv, cfg.clip_eps)
+    value = critic.apply(params["critic"], obs)
+    value_loss = jnp.mean(jnp.square(value - batch["target"]))
+    entropy = gaussian_entropy(log_std).mean()
+    total = policy_loss + cfg.vf_coef * value_loss - cfg.ent_coef * entropy
+    diag = {
+        "policy_loss": policy_loss,
+        "value_loss": value_loss,
+        "entropy": entropy,
+        "approx_kl": ops.approx_kl(log_prob, batch["log_prob"]),
+        "clip_frac": clip_frac,
+    }
+    return total, diag
+
+
+def learn(cfg: PPOConfig, action_size: int, state: PPOState, batch: dict) -> tuple[PPOState, dict]:
+    """num_epochs passes of num_minibatches Adam steps over a flat batch (leaves [T * E, ...])."""
+    tx = optimizer(cfg)
+    stats = _stats(cfg, state)
+    grad_fn = jax.value_and_grad(partial(loss, cfg, action_size), has_aux=True)
+
+    def minibatch_step(carry, mb):
+        params, opt_state = carry
+        (_, diag), grads = grad_fn(params, mb, stats)
+        updates, opt_state = tx.update(grads, opt_state, params)
+        return (optax.apply_updates(params, updates), opt_state), diag
+
+    def epoch(carry, key):
+        perm = jax.random.permutation(key, cfg.batch_size)
+        shaped = jax.tree.map(
+            lambda x: x[perm].reshape((cfg.num_minibatches, cfg.minibatch_size) + x.shape[1:]),
+            batch,
+        )
+        return jax.lax.scan(minibatch_step, carry, shaped)
+
+    key, perm_key = jax.random.split(state.key)
+    (params, opt_state), diags = jax.lax.scan(
+        epoch, (state.params, state.opt_state), jax.random.split(perm_key, cfg.num_epochs)
+    )
+    return state.replace(params=params, opt_state=opt_state, key=key), jax.tree.map(jnp.mean, diags)
+
+
+def update(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration=None) -> tuple[PPOState, dict]:
+    """One iteration: rollout, advantages, learning, statistics. Metrics are scalars."""
+    _, critic = networks(cfg, env.action_size)
+    state, traj = rollout(cfg, env, state)
+    stats = _stats(cfg, state)
+    next_values = critic.apply(state.params["critic"], apply_stats(stats, traj.final_obs))
+    advantages, targets = advantages_and_targets(cfg, traj, next_values)
+    flat = lambda x: x.reshape((cfg.batch_size,) + x.shape[2:])
+    batch = {
+        "obs": flat(traj.obs),
+        "action": flat(traj.action),
+        "log_prob": flat(traj.log_prob),
+        "advantage": flat(advantages),
+        "target": flat(targets),
+    }
+    new_state, diag = learn(cfg, env.action_size, state, batch)
+    if cfg.normalize_obs:
+        new_state = new_state.replace(obs_stats=update_stats(state.obs_stats, batch["obs"]))
+
+    done = jnp.maximum(traj.terminated, traj.truncated)
+    ep = episode_stats(done, traj.done_return, traj.done_length)
+    finite = jnp.all(
+        jnp.array([jnp.all(jnp.isfinite(x)) for x in jax.tree.leaves(new_state.params)])
+    ) & jnp.all(jnp.array([jnp.isfinite(v) for v in diag.values()]))
+    opt_count = cfg.num_epochs * cfg.num_minibatches * (state.env_steps // cfg.batch_size)
+    new_state = new_state.replace(
+        env_steps=state.env_steps + cfg.batch_size,
+        episodes=state.episodes + ep["episodes_in_iter"].astype(jnp.int32),
+        diverged=state.diverged | ~finite,
+    )
+    metrics = {
+        "env_steps": new_state.env_steps,
+        "episodes": new_state.episodes,
+        **ep,
+        **diag,
+        "explained_variance": ops.explained_variance(flat(traj.value), batch["target"]),
+        "learning_rate": learning_rate_schedule(cfg)(opt_count),
+        "diverged": new_state.diverged,
+    }
+    return new_state, metrics
+
+
+def act_deterministic(cfg: PPOConfig, action_size: int, state: PPOState, obs: jax.Array):
+    """The policy's mean action, clipped to the bounds: obs [N, D] -> [N, A]."""
+    actor, _ = networks(cfg, action_size)
+    mean, _ = actor.apply(state.params["actor"], apply_stats(_stats(cfg, state), obs))
+    return jnp.clip(mean, -1.0, 1.0)
+
+
+def evaluate_state(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration) -> jax.Array:
+    key = jax.random.fold_in(jax.random.fold_in(state.key, 0xE5A1), iteration)
+    act = partial(act_deterministic, cfg, env.action_size, state)
+    return evaluate(env, act, key, cfg.eval_episodes)
+
+
+def make_chunk(cfg: PPOConfig, env: TrainEnv, num: int):
+    """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations from ``start``."""
+    return lambda state, start: scan_iterations(
+        partial(update, cfg, env),
+        partial(evaluate_state, cfg, env),
+        state,
+        start,
+        num,
+        cfg.eval_every,
+    )
+
+
+def make_train(cfg: PPOConfig, env: TrainEnv):
+    """train(key) -> (final state, metrics with leaves [num_iterations])."""
+    chunk = make_chunk(cfg, env, cfg.num_iterations)
+
+    def train(key: jax.Array):
+        return chunk(init(cfg, env, key), 0)
+
+    return train

@@ -1,0 +1,46 @@
+"""Environments: Gymnasium-v4 Hopper and HalfCheetah on MJX, and Brax's ports for comparison."""
+
+from __future__ import annotations
+
+from rlbench.envs.locomotion import (
+    HALFCHEETAH_V4,
+    HOPPER_V4,
+    INFO_KEYS,
+    BraxModelEnv,
+    MjxLocomotion,
+)
+from rlbench.envs.wrappers import TimeStep, TrainEnv
+
+ENV_NAMES = ("hopper", "halfcheetah")
+MODELS = ("gymnasium", "brax")
+GYMNASIUM_IDS = {"hopper": "Hopper-v4", "halfcheetah": "HalfCheetah-v4"}
+_SPECS = {"hopper": HOPPER_V4, "halfcheetah": HALFCHEETAH_V4}
+
+
+def make(
+    name: str,
+    model: str = "gymnasium",
+    solver_iterations: int | None = None,
+    ls_iterations: int | None = None,
+):
+    """An unbatched environment by name: ``hopper`` or ``halfcheetah``; model ``gymnasium`` or ``brax``."""
+    if name not in ENV_NAMES:
+        raise ValueError(f"env.name must be one of {list(ENV_NAMES)}, got {name!r}")
+    if model not in MODELS:
+        raise ValueError(f"env.model must be one of {list(MODELS)}, got {model!r}")
+    if model == "brax":
+        return BraxModelEnv(name)
+    return MjxLocomotion(_SPECS[name], solver_iterations, ls_iterations)
+
+
+__all__ = [
+    "ENV_NAMES",
+    "GYMNASIUM_IDS",
+    "INFO_KEYS",
+    "MODELS",
+    "MjxLocomotion",
+    "BraxModelEnv",
+    "TimeStep",
+    "TrainEnv",
+    "make",
+]

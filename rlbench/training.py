@@ -1,0 +1,84 @@
+"""Pieces both algorithms share: the iteration scan with periodic evaluation, and evaluation.
+
+An algorithm supplies ``update(state, iteration) -> (state, metrics)`` (one logged iteration) and
+``act_deterministic(state, obs [N, D]) -> actions [N, A]``. Everything here is unbatched over seeds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import jax
+import jax.numpy as jnp
+
+from rlbench.envs import TrainEnv
+
+
+def episode_stats(done: jax.Array, done_return: jax.Array, done_length: jax.Array) -> dict:
+    """Statistics of the episodes that ended in a rollout; inputs [T, B]. NaN where none ended."""
+    n = done.sum()
+    has = n > 0
+    nan = jnp.float32(jnp.nan)
+    big = jnp.float32(jnp.inf)
+    mean_ret = jnp.where(has, (done_return * done).sum() / jnp.maximum(n, 1), nan)
+    mean_len = jnp.where(has, (done_length * done).sum() / jnp.maximum(n, 1), nan)
+    min_ret = jnp.where(has, jnp.where(done > 0, done_return, big).min(), nan)
+    max_ret = jnp.where(has, jnp.where(done > 0, done_return, -big).max(), nan)
+    return {
+        "episodes_in_iter": n.astype(jnp.float32),
+        "return_mean": mean_ret,
+        "return_min": min_ret,
+        "return_max": max_ret,
+        "length_mean": mean_len,
+    }
+
+
+def evaluate(
+    env: TrainEnv,
+    act: Callable[[jax.Array], jax.Array],
+    key: jax.Array,
+    num_episodes: int,
+) -> jax.Array:
+    """Mean undiscounted return of ``num_episodes`` fresh episodes under a deterministic policy.
+
+    act: obs [N, D] -> actions [N, A] (already within the action bounds). Runs the full time limit
+    and counts each episode's rewards up to its first end.
+    """
+    ts = jax.vmap(env.reset)(jax.random.split(key, num_episodes))
+
+    def body(carry, _):
+        ts, alive, total = carry
+        ts = jax.vmap(env.step)(ts, act(ts.obs))
+        total = total + alive * ts.reward
+        alive = alive * (1.0 - ts.done)
+        return (ts, alive, total), None
+
+    init = (ts, jnp.ones(num_episodes), jnp.zeros(num_episodes))
+    (_, _, total), _ = jax.lax.scan(body, init, None, length=env.episode_length)
+    return total.mean()
+
+
+def scan_iterations(
+    update: Callable,
+    evaluate_state: Callable,
+    state,
+    start: jax.Array | int,
+    num: int,
+    eval_every: int,
+):
+    """Run ``num`` iterations from iteration index ``start``; every ``eval_every``-th one (counting
+    from 1) also evaluates. Returns (state, metrics with leaves [num]). The iteration index is the
+    scan's own input, not part of the seed-batched state, so under ``vmap`` the evaluation stays a
+    real branch rather than being computed every iteration."""
+
+    def body(state, i):
+        state, metrics = update(state, i)
+        metrics["eval_return"] = jax.lax.cond(
+            (i + 1) % eval_every == 0,
+            lambda s: evaluate_state(s, i).astype(jnp.float32),
+            lambda s: jnp.float32(jnp.nan),
+            state,
+        )
+        return state, metrics
+
+    return jax.lax.scan(body, state, start + jnp.arange(num))

@@ -1,0 +1,37 @@
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from rlbench.buffer import init_buffer, insert, sample
+
+
+def _row(value, num_envs=2):
+    return {"x": jnp.full((num_envs, 3), value, jnp.float32), "r": jnp.full((num_envs,), value)}
+
+
+def test_wraparound_overwrites_oldest():
+    buf = init_buffer(4, _row(0.0))
+    for v in range(1, 7):
+        buf = insert(buf, _row(float(v)))
+    assert int(buf.size) == 4 and int(buf.position) == 6 % 4
+    np.testing.assert_array_equal(np.asarray(buf.data["r"][:, 0]), [5.0, 6.0, 3.0, 4.0])
+
+
+def test_samples_only_written_rows():
+    buf = init_buffer(100, _row(-1.0))
+    for v in range(1, 4):
+        buf = insert(buf, _row(float(v)))
+    batch = sample(buf, jax.random.key(0), 5000)
+    values = set(np.unique(np.asarray(batch["r"])).tolist())
+    assert values == {1.0, 2.0, 3.0}  # never an empty (zero) row
+    np.testing.assert_array_equal(batch["x"][:, 0], batch["r"])
+
+
+def test_seed_buffers_are_independent_under_vmap():
+    bufs = jax.vmap(lambda _: init_buffer(8, _row(0.0)))(jnp.arange(3))
+    rows = jax.vmap(lambda s: _row(s))(jnp.arange(3, dtype=jnp.float32) + 1)
+    bufs = jax.vmap(insert)(bufs, rows)
+    bufs = jax.vmap(insert)(bufs, rows)
+    batch = jax.vmap(lambda b, k: sample(b, k, 64))(bufs, jax.random.split(jax.random.key(1), 3))
+    for s in range(3):
+        assert set(np.unique(np.asarray(batch["r"][s])).tolist()) == {float(s + 1)}

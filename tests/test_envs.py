@@ -1,0 +1,152 @@
+"""The MJX environments against Gymnasium's own Hopper-v4 and HalfCheetah-v4."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from rlbench import envs
+
+gym = pytest.importorskip("gymnasium")
+
+# Parity runs in float64 on both sides. MJX and CPU MuJoCo both solve contacts with Newton's method
+# stopped at the model's tolerance (1e-8), so single steps agree to ~1e-12; HalfCheetah's contacts are
+# chaotic and amplify that about tenfold every ~5 steps, reaching ~1e-7 at step 50 (measured: 1.6e-7).
+# 1e-5 absolute over 50 steps leaves two orders of margin and still catches any wrong reward weight,
+# frame skip, observation slot or noise scale (those err by >= 1e-3 from the first step).
+PARITY_STEPS = 50
+PARITY_ATOL = 1e-5
+
+
+@pytest.fixture
+def x64():
+    jax.config.update("jax_enable_x64", True)
+    yield
+    jax.config.update("jax_enable_x64", False)
+
+
+@pytest.mark.parametrize("name", envs.ENV_NAMES)
+def test_parity_with_gymnasium(name, x64):
+    env = envs.make(name)
+    ref = gym.make(envs.GYMNASIUM_IDS[name])
+    assert ref.spec.max_episode_steps == 1000
+    g = ref.unwrapped
+    assert g.frame_skip == env.spec.frame_skip and np.isclose(g.dt, env.dt)
+    g.reset(seed=3)
+    state = env.reset_to(jnp.asarray(g.data.qpos), jnp.asarray(g.data.qvel))
+    np.testing.assert_allclose(state.obs, g._get_obs(), atol=1e-12)
+    assert state.obs.shape == g.observation_space.shape
+    step = jax.jit(env.step)
+    rng = np.random.default_rng(7)
+    for t in range(PARITY_STEPS):
+        # Hopper falls within ~25 steps under full-range random torques; smaller ones keep it up
+        # long enough that the healthy and the terminated branches are both compared.
+        scale = 0.3 if name == "hopper" else 1.0
+        action = rng.uniform(-scale, scale, env.action_size)
+        obs, reward, terminated, truncated, info = g.step(action)
+        state = step(state, jnp.asarray(action))
+        np.testing.assert_allclose(state.obs, obs, atol=PARITY_ATOL, err_msg=f"step {t}")
+        np.testing.assert_allclose(state.reward, reward, atol=PARITY_ATOL, err_msg=f"step {t}")
+        np.testing.assert_allclose(state.metrics["x_velocity"], info["x_velocity"], atol=1e-4)
+        assert bool(state.done) == terminated, f"step {t}"
+        assert not truncated
+        if terminated:
+            break
+
+
+@pytest.fixture(scope="module")
+def hopper():
+    env = envs.make("hopper")
+    return env, jax.jit(env.reset_to), jax.jit(env.step)
+
+
+def _hopper_done_after(hopper, qpos_edit, qvel_edit=None):
+    env, reset_to, step = hopper
+    qpos = np.array(env.mj_model.qpos0)
+    qvel = np.zeros(env.mj_model.nv)
+    qpos_edit(qpos)
+    if qvel_edit:
+        qvel_edit(qvel)
+    state = reset_to(jnp.asarray(qpos), jnp.asarray(qvel))
+    return float(step(state, jnp.zeros(3)).done)
+
+
+def test_hopper_termination_conditions(hopper):
+    assert _hopper_done_after(hopper, lambda q: None) == 0.0
+    assert _hopper_done_after(hopper, lambda q: q.__setitem__(1, 0.6)) == 1.0  # torso below 0.7
+
+    def tilt(q):
+        q[2] = 0.25  # torso angle past 0.2 rad
+
+    assert _hopper_done_after(hopper, tilt) == 1.0
+
+    def fast(v):
+        v[3] = 500.0  # a joint velocity outside the healthy state range (-100, 100)
+
+    assert _hopper_done_after(hopper, lambda q: None, fast) == 1.0
+
+
+def test_halfcheetah_never_terminates_and_truncates_at_1000():
+    env = envs.TrainEnv(envs.make("halfcheetah"), episode_length=1000)
+    ts = jax.jit(env.reset)(jax.random.key(0))
+
+    def body(ts, _):
+        ts = env.step(ts, jnp.ones(env.action_size))
+        return ts, (ts.terminated, ts.truncated, ts.done_length)
+
+    ts, (term, trunc, done_len) = jax.jit(lambda t: jax.lax.scan(body, t, None, 1001))(ts)
+    assert float(term.sum()) == 0.0
+    np.testing.assert_array_equal(np.nonzero(np.asarray(trunc))[0], [999])
+    assert int(done_len[999]) == 1000
+    assert int(ts.episode_length) == 1  # one step into the next episode
+
+
+def test_auto_reset_draws_a_fresh_state():
+    env = envs.TrainEnv(envs.make("halfcheetah"), episode_length=1)
+    ts0 = jax.jit(env.reset)(jax.random.key(1))
+    step = jax.jit(env.step)
+    ts1 = step(ts0, jnp.zeros(6))
+    ts2 = step(ts1, jnp.zeros(6))
+    assert float(ts1.truncated) == 1.0 and float(ts2.truncated) == 1.0
+    starts = [np.asarray(t.obs) for t in (ts0, ts1, ts2)]
+    assert not np.allclose(starts[0], starts[1]) and not np.allclose(starts[1], starts[2])
+    # final_obs is the real successor, not the reset observation
+    assert not np.allclose(np.asarray(ts1.final_obs), starts[1])
+
+
+def test_info_terms_add_up_to_reward(hopper):
+    env, _, step = hopper
+    s = step(jax.jit(env.reset)(jax.random.key(0)), jnp.full(3, 0.5))
+    m = s.metrics
+    np.testing.assert_allclose(
+        s.reward, m["forward_reward"] + m["healthy_reward"] - m["ctrl_cost"], rtol=1e-6
+    )
+    np.testing.assert_allclose(m["ctrl_cost"], 1e-3 * 3 * 0.25, rtol=1e-6)
+    for key in envs.INFO_KEYS:
+        assert key in m
+
+
+def test_vmap_over_leading_axes():
+    env = envs.make("halfcheetah")
+    keys = jax.random.split(jax.random.key(0), 6).reshape(2, 3)
+    states = jax.jit(jax.vmap(jax.vmap(env.reset)))(keys)
+    out = jax.jit(jax.vmap(jax.vmap(env.step)))(states, jnp.zeros((2, 3, 6)))
+    assert out.obs.shape == (2, 3, 17) and out.reward.shape == (2, 3)
+
+
+def test_bad_input_is_named():
+    with pytest.raises(ValueError, match="env.name must be one of .*hopper"):
+        envs.make("walker")
+    with pytest.raises(ValueError, match="env.model must be one of"):
+        envs.make("hopper", model="dm_control")
+    env = envs.make("hopper")
+    with pytest.raises(ValueError, match=r"action must have shape \(3,\)"):
+        jax.eval_shape(env.step, jax.eval_shape(env.reset, jax.random.key(0)), jnp.zeros(6))
+
+
+def test_brax_model_option():
+    env = envs.make("halfcheetah", model="brax")
+    s = jax.jit(env.step)(jax.jit(env.reset)(jax.random.key(0)), jnp.zeros(6))
+    assert s.obs.shape == (17,)
+    for key in envs.INFO_KEYS:
+        assert key in s.metrics
