@@ -25,7 +25,7 @@ def x64():
     jax.config.update("jax_enable_x64", False)
 
 
-@pytest.mark.parametrize("name", envs.ENV_NAMES)
+@pytest.mark.parametrize("name", envs.STUDY_ENVS)
 def test_parity_with_gymnasium(name, x64):
     env = envs.make(name)
     ref = gym.make(envs.GYMNASIUM_IDS[name])

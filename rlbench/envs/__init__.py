@@ -11,7 +11,8 @@ from rlbench.envs.locomotion import (
 )
 from rlbench.envs.wrappers import TimeStep, TrainEnv
 
-ENV_NAMES = ("hopper", "halfcheetah")
+STUDY_ENVS = ("hopper", "halfcheetah")
+ENV_NAMES = (*STUDY_ENVS, "pointmass")  # pointmass: a tiny probe task for fast tests
 MODELS = ("gymnasium", "brax")
 GYMNASIUM_IDS = {"hopper": "Hopper-v4", "halfcheetah": "HalfCheetah-v4"}
 _SPECS = {"hopper": HOPPER_V4, "halfcheetah": HALFCHEETAH_V4}
@@ -28,6 +29,10 @@ def make(
         raise ValueError(f"env.name must be one of {list(ENV_NAMES)}, got {name!r}")
     if model not in MODELS:
         raise ValueError(f"env.model must be one of {list(MODELS)}, got {model!r}")
+    if name == "pointmass":
+        from rlbench.envs.probe import PointMass
+
+        return PointMass()
     if model == "brax":
         return BraxModelEnv(name)
     return MjxLocomotion(_SPECS[name], solver_iterations, ls_iterations)
@@ -35,6 +40,7 @@ def make(
 
 __all__ = [
     "ENV_NAMES",
+    "STUDY_ENVS",
     "GYMNASIUM_IDS",
     "INFO_KEYS",
     "MODELS",

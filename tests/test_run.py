@@ -1,0 +1,112 @@
+"""The command line end to end on the probe task: outputs, clean stops, and resume after a kill."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from rlbench import results
+
+PPO = [
+    "algo=ppo",
+    "env=pointmass",
+    "seeds=2",
+    "total_steps=24000",
+    "algo.num_envs=4",
+    "algo.rollout_steps=100",
+    "algo.num_minibatches=4",
+    "algo.num_epochs=2",
+    "algo.eval_every=5",
+    "chunk_iterations=3",
+]
+
+
+def run(args, run_dir, wait=True):
+    cmd = [sys.executable, "-m", "rlbench.run", *args, f"hydra.run.dir={run_dir}"]
+    env = {**os.environ, "JAX_PLATFORMS": "cpu"}
+    if wait:
+        return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    d = str(tmp_path_factory.mktemp("full"))
+    out = run(PPO, d)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return d, out
+
+
+def test_a_run_leaves_every_output(full_run):
+    d, out = full_run
+    for name in ("config.yaml", "metrics.csv", "summary.json"):
+        assert os.path.getsize(os.path.join(d, name)) > 0, name
+    assert len(os.listdir(os.path.join(d, "tb"))) == 2  # one TensorBoard run per seed
+    assert os.listdir(os.path.join(d, "checkpoint"))
+    s = results.read_summary(d)
+    assert s["complete"] and s["seeds"] == 2 and len(s["final_return_per_seed"]) == 2
+    for key in (
+        "compile_seconds",
+        "run_seconds",
+        "env_steps_per_second",
+        "device",
+        "versions",
+        "git_revision",
+        "final_return_mean",
+        "final_return_std",
+    ):
+        assert key in s, key
+    m = results.read_metrics(d)
+    assert m["return_mean"].shape == (2, 60)
+    assert "cpu" in out.stderr and "env steps/s" in out.stderr  # device named, progress shown
+
+
+def test_resume_after_sigkill_matches_an_uninterrupted_run(full_run, tmp_path):
+    d_full, _ = full_run
+    d = str(tmp_path / "killed")
+    proc = run(PPO, d, wait=False)
+    ckpt = os.path.join(d, "checkpoint")
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        if os.path.isdir(ckpt) and any(n.startswith("step_") for n in os.listdir(ckpt)):
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run finished before it could be killed"
+    time.sleep(np.random.default_rng().uniform(0.0, 1.5))  # somewhere in a later chunk
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    resumed = run([f"resume={d}"], d)
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    assert "resumed at iteration" in resumed.stderr
+    a, b = results.read_metrics(d_full), results.read_metrics(d)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert (
+        results.read_summary(d)["final_return_per_seed"]
+        == results.read_summary(d_full)["final_return_per_seed"]
+    )
+
+
+def test_sigterm_stops_cleanly_and_keeps_what_was_written(tmp_path):
+    d = str(tmp_path / "term")
+    proc = run(PPO, d, wait=False)
+    metrics = os.path.join(d, "metrics.csv")
+    deadline = time.time() + 300
+    while time.time() < deadline and not os.path.exists(metrics) and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=300) == 0
+    s = json.load(open(os.path.join(d, "summary.json")))
+    assert not s["complete"] and 0 < s["iterations"] < s["iterations_planned"]
+    assert results.read_metrics(d)["env_steps"].shape[1] == s["iterations"]
+
+
+def test_invalid_config_fails_fast_with_the_field(tmp_path):
+    out = run(["algo=ppo", "algo.num_minibatches=7"], str(tmp_path / "bad"))
+    assert out.returncode == 2
+    assert "algo.num_minibatches" in out.stderr and "divisor" in out.stderr
