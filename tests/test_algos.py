@@ -54,18 +54,33 @@ def trained(request):
 
 def test_vmap_matches_single_seed_runs(trained):
     name, train, keys, (_, metrics) = trained
-    # A vmapped matmul may sum in another order than the unbatched one (last-bit float32
-    # differences); PPO's 16 updates keep that below 2e-5, SAC's ~4500 feedback-coupled updates
-    # amplify it to ~3e-4 by the end. A real coupling between seeds errs by O(1).
-    rtol = 1e-3 if name == "sac" else 2e-5
+    # A vmapped matmul may sum in another order than the unbatched one: last-bit float32
+    # differences. PPO's few updates keep them below 2e-5. SAC's ~4500 feedback-coupled updates
+    # amplify them (measured up to 3e-3 on losses by the end), so SAC is held to 1e-5 on its first
+    # learning iteration, before any amplification, and to 1e-2 after. A real coupling between
+    # seeds (a shared buffer, a shared key) errs by O(1) from the first update.
     single = jax.jit(train)
+    first_learning = CASES[name][1].warmup_iterations if name == "sac" else None
     for i in range(keys.shape[0]):
         _, m_i = single(keys[i])
-        for k in ("return_mean", "policy_loss", "critic_loss", "eval_return", "env_steps"):
-            if k in m_i:
-                np.testing.assert_allclose(
-                    metrics[k][i], m_i[k], rtol=rtol, atol=1e-5, err_msg=f"{k} seed {i}"
-                )
+        np.testing.assert_array_equal(metrics["env_steps"][i], m_i["env_steps"])
+        for k in (
+            "return_mean",
+            "policy_loss",
+            "value_loss",
+            "critic_loss",
+            "q_mean",
+            "eval_return",
+        ):
+            if k not in m_i:
+                continue
+            a, b = np.asarray(metrics[k][i]), np.asarray(m_i[k])
+            if first_learning is None:
+                np.testing.assert_allclose(a, b, rtol=2e-5, atol=1e-6, err_msg=f"{k} seed {i}")
+            else:
+                sl = slice(None, first_learning + 1)
+                np.testing.assert_allclose(a[sl], b[sl], rtol=1e-5, atol=1e-6, err_msg=k)
+                np.testing.assert_allclose(a, b, rtol=1e-2, atol=1e-3, err_msg=f"{k} seed {i}")
 
 
 def test_same_key_same_metrics(trained):
@@ -115,3 +130,24 @@ def test_one_diverging_seed_leaves_the_others_bit_identical():
         np.testing.assert_array_equal(
             np.asarray(clean[k])[[0, 2]], np.asarray(dirty[k])[[0, 2]], err_msg=k
         )
+
+
+def test_sac_memory_estimate_and_refusal(monkeypatch, tmp_path):
+    from rlbench import envs, parallel
+    from rlbench.config import ConfigError, EnvConfig, RunConfig
+    from rlbench.run import execute
+
+    hopper_like = TrainEnv(PointMass(), 50)
+    study = SACConfig()  # buffer 1M, batch 256, 256-256 networks
+    need = sac.memory_bytes(study, hopper_like, seeds=5)
+    # 5 x 1M transitions of (2 obs + action + reward + done) float32 = 5 x 1M x 28 bytes, + nets
+    assert 5 * 28e6 <= need < 5 * 28e6 * 1.2
+    cheetah = envs.TrainEnv(envs.make("halfcheetah"), 1000)
+    assert sac.memory_bytes(study, cheetah, seeds=5) < 80e9 / 10  # 5 seeds x 1M fit an 80 GB card
+
+    monkeypatch.setattr(parallel, "device_memory_bytes", lambda: 2**30)
+    run_cfg = RunConfig(algo="sac", seeds=64, env=EnvConfig(name="pointmass", episode_length=50))
+    with pytest.raises(
+        ConfigError, match=r"seeds=64 x algo.buffer_size=1000000 .* at most \d+ seeds"
+    ):
+        execute(run_cfg, study, str(tmp_path))
