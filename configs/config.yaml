@@ -24,3 +24,32 @@ hydra:
   job:
     chdir: false
   output_subdir: null
+  help:
+    app_name: rlbench
+    header: "rlbench: PPO and SAC on MJX Hopper/HalfCheetah, all seeds in one XLA program"
+    footer: "Every algorithm option has a one-line comment in configs/algo/<algo>.yaml."
+    template: |-
+      ${hydra.help.header}
+
+      python -m rlbench.run [group=option ...] [key=value ...]   (-m for a sweep: algo=ppo,sac)
+
+      Groups:
+        algo        ppo (GAE, minibatches) | ppo_base (returns-to-go, study's base PPO) | sac
+        env         hopper | halfcheetah (Gymnasium v4 on MJX) | pointmass (probe task for tests)
+        experiment  paper_{ppo,ppo_base,sac}_{hopper,halfcheetah} | tuned_{ppo,sac}_{hopper,halfcheetah} | quick
+
+      Run options:
+        seeds=5              independent trials, all in one vmapped program
+        seed=0               base key; trial i uses fold_in(PRNGKey(seed), i)
+        total_steps=1000000  environment steps per trial
+        chunk_iterations=0   iterations per jitted chunk between progress lines (0 = about 20 chunks)
+        checkpoint_every=1   chunks between checkpoints (0 = only at the end)
+        out_dir=runs         where run directories go
+        resume=RUN_DIR       continue a run from its last checkpoint
+        matmul_precision=highest  GPU matmul precision (highest avoids TF32)
+        env.model=gymnasium  gymnasium (Gymnasium's model files) | brax (Brax's ports)
+
+      Current configuration (algo.* and env.* keys are overridable the same way):
+
+      $CONFIG
+      ${hydra.help.footer}
