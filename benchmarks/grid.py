@@ -4,7 +4,7 @@ Each run is ``python -m rlbench.run <overrides>`` in its own process with a wall
 the budget it gets SIGTERM, finishes its chunk, writes everything and says ``complete: false``.
 The collected JSON holds every summary with the exact command and the device.
 
-  python benchmarks/grid.py --small                       # CPU check (two quick runs)
+  python benchmarks/grid.py --small                       # CPU check (two probe-task runs)
   python benchmarks/grid.py --runs benchmarks/runs_ppo.txt --out benchmarks/results/ppo_h100.json
 
 A runs file has one run a line: ``<label> <budget seconds> <hydra overrides...>``.
@@ -25,9 +25,9 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.common import environment_record, print_table  # noqa: E402
 
-SMALL_RUNS = [
-    ("quick_ppo", 600, ["algo=ppo", "experiment=quick", "seeds=2"]),
-    ("quick_sac", 600, ["algo=sac", "experiment=quick", "seeds=2"]),
+SMALL_RUNS = [  # the probe task, so that CI checks the driver in seconds
+    ("probe_ppo", 300, ["algo=ppo", "env=pointmass", "seeds=2", "total_steps=4096"]),
+    ("probe_sac", 300, ["algo=sac", "env=pointmass", "seeds=2", "total_steps=6000"]),
 ]
 
 
@@ -72,7 +72,7 @@ def run_one(label: str, budget: int, overrides: list[str], out_dir: str) -> dict
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--small", action="store_true", help="two quick CPU runs")
+    p.add_argument("--small", action="store_true", help="two tiny CPU runs on the probe task")
     p.add_argument("--runs", help="runs file: <label> <budget s> <overrides...> per line")
     p.add_argument("--work", default="runs/grid", help="where the run directories go")
     p.add_argument("--out", default=None, help="JSON path for the collected summaries")

@@ -161,3 +161,19 @@ def test_temperature_moves_toward_target_entropy():
     # entropy below target (log pi = +5 => H = -5 < -3): alpha should rise
     g_low = jax.grad(alpha_loss)(jnp.float32(0.0), jnp.full(8, 5.0), target)
     assert float(g_high) > 0 > float(g_low)  # gradient descent: positive grad lowers log alpha
+
+
+def test_study_reward_shaping():
+    from types import SimpleNamespace
+
+    from rlbench.algos.sac import shaped_reward
+    from rlbench.config import SACConfig
+
+    nxt = SimpleNamespace(
+        reward=jnp.array([1.0, 1.0]), final_obs=jnp.array([[0.3, 0.0], [-0.1, 0.0]])
+    )
+    np.testing.assert_allclose(shaped_reward(SACConfig(), nxt), [1.0, 1.0])
+    np.testing.assert_allclose(shaped_reward(SACConfig(modified_reward=True), nxt), [2.0, -1.0])
+    np.testing.assert_allclose(
+        shaped_reward(SACConfig(modified_reward=True, reward_scale=0.5), nxt), [1.0, -0.5]
+    )
