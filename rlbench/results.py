@@ -50,7 +50,8 @@ def mask_diverged(metrics: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     out = {}
     for k, v in metrics.items():
         v = np.asarray(v, dtype=np.float64)
-        out[k] = v if k in ("diverged", "env_steps") else np.where(diverged, np.nan, v)
+        keep = k in ("diverged", "env_steps", "wall_seconds")
+        out[k] = v if keep else np.where(diverged, np.nan, v)
     return out
 
 

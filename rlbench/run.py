@@ -185,7 +185,12 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
             t0 = time.perf_counter()
             state, m = fn(state, start)
             m = jax.tree.map(np.asarray, jax.block_until_ready(m))
-            wall["run_seconds"] += time.perf_counter() - t0
+            spent = time.perf_counter() - t0
+            # wall-clock at the end of each iteration, spread evenly over the chunk
+            m["wall_seconds"] = np.broadcast_to(
+                wall["run_seconds"] + spent * np.arange(1, n + 1) / n, m["env_steps"].shape
+            ).copy()
+            wall["run_seconds"] += spent
             writer.add(m, start)
             metrics = {
                 k: np.concatenate([metrics[k], v], 1) if k in metrics else v for k, v in m.items()
