@@ -1,0 +1,76 @@
+"""The report from tiny CPU runs, and a video of a few frames rendered on the CPU."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tests.test_run import run
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory):
+    dirs = []
+    for algo, extra in (("ppo", ["total_steps=4096"]), ("sac", ["total_steps=6000"])):
+        d = str(tmp_path_factory.mktemp(algo))
+        out = run([f"algo={algo}", "env=pointmass", "seeds=3", *extra], d)
+        assert out.returncode == 0, out.stderr[-2000:]
+        dirs.append(d)
+    return dirs
+
+
+def test_report_has_every_section(two_runs, tmp_path):
+    from rlbench.report import write_report
+
+    path = write_report(two_runs, str(tmp_path))
+    text = open(path).read()
+    for heading in (
+        "## Training curves",
+        "## Final returns",
+        "## Does SAC beat PPO?",
+        "## Compute cost",
+        "## Gaits",
+    ):
+        assert heading in text
+    assert "| ppo | pointmass | 3 |" in text and "| sac | pointmass | 3 |" in text
+    assert "SAC > ppo" in text and "IQM" in text
+    png = tmp_path / "curves_pointmass.png"
+    assert png.stat().st_size > 10_000
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(str(png))
+    assert img.std() > 0.01  # something was drawn
+
+
+def test_video_of_a_few_frames_on_cpu(tmp_path):
+    import mediapy
+
+    from rlbench import envs
+    from rlbench.video import label, mosaic, render_frames
+
+    env = envs.make("hopper")
+    m = env.mj_model
+    qpos = np.repeat(m.qpos0[None], 4, 0)
+    qpos[:, 3] = np.linspace(0, -1.0, 4)  # bend the thigh so frames differ
+    frames = render_frames(m, qpos, np.zeros((4, m.nv)), 96, 64)
+    assert frames.shape == (4, 64, 96, 3) and frames.dtype == np.uint8
+    assert frames.std() > 5 and not np.array_equal(frames[0], frames[-1])
+    tiles = [label(frames, "seed 0  return 1"), label(frames[:2], "seed 1  return 2")]
+    video = mosaic(tiles, columns=2)
+    assert video.shape == (4, 64, 192, 3)
+    path = tmp_path / "mosaic.mp4"
+    mediapy.write_video(str(path), video, fps=10)
+    assert len(mediapy.read_video(str(path))) == 4
+
+
+def test_report_cli(two_runs, tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "rlbench.report", *two_runs, "--out", str(tmp_path), "--no-gaits"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert os.path.exists(tmp_path / "report.md")
