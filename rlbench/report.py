@@ -10,6 +10,7 @@ rollouts of each seed's final policy (where a run has a checkpoint and a MuJoCo 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 from collections import defaultdict
 
@@ -168,11 +169,16 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds) -> str:
     return "\n".join(lines) or "No run with a checkpoint of a MuJoCo task."
 
 
-def write_report(run_dirs: list[str], out_dir: str, with_gaits: bool = True) -> str:
+def write_report(
+    run_dirs: list[str],
+    out_dir: str,
+    with_gaits: bool = True,
+    th: gaits.GaitThresholds | None = None,
+) -> str:
+    th = th or gaits.GaitThresholds()
     os.makedirs(out_dir, exist_ok=True)
     runs = load(run_dirs)
     figs = curves(runs, out_dir)
-    th = gaits.GaitThresholds()
     parts = [
         "# rlbench report",
         "",
@@ -218,8 +224,18 @@ def main(argv=None):
     p.add_argument("run_dirs", nargs="+")
     p.add_argument("--out", default="report", help="directory for report.md and its figures")
     p.add_argument("--no-gaits", action="store_true", help="skip the rollouts for gait labels")
+    for f in dataclasses.fields(gaits.GaitThresholds):
+        p.add_argument(
+            f"--{f.name.replace('_', '-')}",
+            type=type(f.default),
+            default=f.default,
+            help=f"gait threshold (default {f.default})",
+        )
     args = p.parse_args(argv)
-    print(write_report(args.run_dirs, args.out, not args.no_gaits))
+    th = gaits.GaitThresholds(
+        **{f.name: getattr(args, f.name) for f in dataclasses.fields(gaits.GaitThresholds)}
+    )
+    print(write_report(args.run_dirs, args.out, not args.no_gaits, th))
 
 
 if __name__ == "__main__":

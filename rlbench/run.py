@@ -197,6 +197,13 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
             }
             start += n
             chunks_done += 1
+            if chunks_done == 1 and start < total_iters:
+                eta = wall["run_seconds"] / n * (total_iters - start)
+                print(
+                    f"[rlbench] compiled in {wall['compile_seconds']:.0f} s; estimated time for "
+                    f"the remaining {total_iters - start} iterations: {eta / 60:.1f} min",
+                    file=sys.stderr,
+                )
             _progress(run_cfg, algo_cfg, start, total_iters, wall["run_seconds"])
             results.atomic_write(
                 os.path.join(run_dir, "metrics.csv"),

@@ -84,8 +84,11 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(full_run, tmp_path):
     assert resumed.returncode == 0, resumed.stderr[-3000:]
     assert "resumed at iteration" in resumed.stderr
     a, b = results.read_metrics(d_full), results.read_metrics(d)
+    assert set(a) == set(b)
     for k in a:
-        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+        if k != "wall_seconds":  # a timing, not a result
+            np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert np.all(np.diff(b["wall_seconds"], axis=1) > 0)
     assert (
         results.read_summary(d)["final_return_per_seed"]
         == results.read_summary(d_full)["final_return_per_seed"]

@@ -27,7 +27,10 @@ class GaitThresholds:
     hop_speed: float = 0.2  # m/s: a full-length episode slower than this is "standing"
 
 
-def label_halfcheetah(traj: dict, th: GaitThresholds = GaitThresholds()) -> str:
+DEFAULT_THRESHOLDS = GaitThresholds()
+
+
+def label_halfcheetah(traj: dict, th: GaitThresholds = DEFAULT_THRESHOLDS) -> str:
     angle = np.asarray(traj["torso_angle"], dtype=np.float64)
     # the angle is a hinge's unwrapped value: bring it to (-pi, pi] before judging "past upright"
     wrapped = np.angle(np.exp(1j * angle))
@@ -41,7 +44,7 @@ def label_halfcheetah(traj: dict, th: GaitThresholds = GaitThresholds()) -> str:
     return "stationary"
 
 
-def label_hopper(traj: dict, episode_length: int, th: GaitThresholds = GaitThresholds()) -> str:
+def label_hopper(traj: dict, episode_length: int, th: GaitThresholds = DEFAULT_THRESHOLDS) -> str:
     steps = len(traj["x_velocity"])
     fell = bool(np.any(traj["terminated"]))
     if fell and steps < th.stable_steps:
