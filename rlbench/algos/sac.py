@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from functools import partial
 
-import distrax
 import jax
 import jax.numpy as jnp
 import optax
@@ -61,8 +60,10 @@ def target_entropy(cfg: SACConfig, action_size: int) -> float:
     return cfg.target_entropy if cfg.target_entropy != 0 else -float(action_size)
 
 
-def policy_distribution(mean: jax.Array, log_std: jax.Array) -> distrax.Distribution:
+def policy_distribution(mean: jax.Array, log_std: jax.Array)
     """tanh(N(mean, exp(log_std))) over the last axis: mean, log_std [..., A]."""
+    import distrax  # imported here: it pulls in tensorflow-probability, which PPO never needs
+
     base = distrax.MultivariateNormalDiag(mean, jnp.exp(log_std))
     return distrax.Transformed(base, distrax.Block(distrax.Tanh(), ndims=1))
 
