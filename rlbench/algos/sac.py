@@ -60,7 +60,7 @@ def target_entropy(cfg: SACConfig, action_size: int) -> float:
     return cfg.target_entropy if cfg.target_entropy != 0 else -float(action_size)
 
 
-def policy_distribution(mean: jax.Array, log_std: jax.Array)
+def policy_distribution(mean: jax.Array, log_std: jax.Array):
     """tanh(N(mean, exp(log_std))) over the last axis: mean, log_std [..., A]."""
     import distrax  # imported here: it pulls in tensorflow-probability, which PPO never needs
 
