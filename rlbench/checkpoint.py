@@ -12,7 +12,10 @@ import numpy as np
 
 
 def _checkpointer():
+    import absl.logging
     import orbax.checkpoint as ocp
+
+    absl.logging.set_verbosity(absl.logging.WARNING)  # orbax logs every save at INFO
 
     return ocp.StandardCheckpointer()
 

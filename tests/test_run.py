@@ -31,7 +31,10 @@ def run(args, run_dir, wait=True):
     env = {**os.environ, "JAX_PLATFORMS": "cpu"}
     if wait:
         return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
+    # a file, not a pipe: nobody reads a pipe while the test waits, and a full pipe blocks the run
+    os.makedirs(run_dir, exist_ok=True)
+    log = open(os.path.join(os.path.dirname(run_dir), os.path.basename(run_dir) + ".log"), "w")
+    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
 
 
 @pytest.fixture(scope="module")
