@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import platform
+import threading
 from datetime import UTC, datetime
 
 
@@ -38,3 +39,65 @@ def print_table(rows: list[dict], columns: list[str]) -> None:
     print("|" + "---|" * len(columns))
     for r in rows:
         print("| " + " | ".join(fmt(r.get(c, "")) for c in columns) + " |")
+
+
+_HYDRA = threading.Lock()  # hydra's global state is not thread-safe
+
+
+def compose(overrides: list[str]):
+    """(RunConfig, algorithm config) exactly as ``python -m rlbench.run <overrides>`` builds them."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from rlbench.run import CONFIG_DIR, build_configs
+
+    with _HYDRA, initialize_config_dir(config_dir=CONFIG_DIR, version_base=None):
+        cfg = hydra_compose(config_name="config", overrides=list(overrides))
+    d = OmegaConf.to_container(cfg, resolve=True)
+    for k in ("resume", "matmul_precision"):
+        d.pop(k, None)
+    return build_configs(d)
+
+
+def make_env(run_cfg):
+    from rlbench import envs
+
+    e = run_cfg.env
+    return envs.TrainEnv(
+        envs.make(e.name, e.model, e.solver_iterations or None, e.ls_iterations or None),
+        e.episode_length,
+    )
+
+
+def program_bytes(compiled) -> int | None:
+    """Device memory one compiled program needs at its peak (arguments + outputs + temporaries,
+    less what is donated), from XLA's own memory analysis; None where the backend gives none."""
+    try:
+        m = compiled.memory_analysis()
+    except Exception:  # noqa: BLE001 - not every backend implements it
+        return None
+    if m is None:
+        return None
+    return int(
+        m.argument_size_in_bytes
+        + m.output_size_in_bytes
+        + m.temp_size_in_bytes
+        - m.alias_size_in_bytes
+    )
+
+
+def timed(fn, make_args, repeats: int) -> list[float]:
+    """Wall-clock of ``fn(*make_args())`` to ``block_until_ready``, ``repeats`` times; the arguments
+    are built afresh (outside the timing) for each call, so donated inputs are never reused."""
+    import time
+
+    import jax
+
+    times = []
+    for _ in range(repeats):
+        args = jax.block_until_ready(make_args())
+        t0 = time.perf_counter()
+        jax.block_until_ready(fn(*args))
+        times.append(time.perf_counter() - t0)
+    return times

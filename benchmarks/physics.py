@@ -4,6 +4,12 @@ For each environment, model and batch size: compile time apart from run time, th
 over repeats of a jitted scan of ``--steps`` batched steps with random actions (auto-reset
 included, as training sees it). Writes JSON and prints a markdown table.
 
+The batch sizes of one environment and model are compiled together, ``--compile-workers`` at a
+time in threads (XLA compiles outside the GIL, and a GPU host's cores are otherwise idle), then
+each is timed alone on the device with nothing compiling beside it. A row's ``compile_s`` is its
+own compile wall-clock measured while others compiled beside it, so it is an upper bound on a
+lone compile; ``compile_wall_s`` in the header is the total of the compile phases.
+
   python benchmarks/physics.py --small              # CPU smoke size (CI runs this)
   python benchmarks/physics.py --out benchmarks/results/physics_h100.json
 """
@@ -16,13 +22,15 @@ import os
 import statistics
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.common import environment_record, print_table  # noqa: E402
 
 
-def measure(name: str, model: str, batch: int, steps: int, repeats: int) -> dict:
+def build(name: str, model: str, batch: int, steps: int):
+    """(compiled scan of `steps` batched steps, batched reset, seconds the compile took)."""
     import jax
 
     from rlbench import envs
@@ -39,16 +47,29 @@ def measure(name: str, model: str, batch: int, steps: int, repeats: int) -> dict
         (ts, key), r = jax.lax.scan(body, (ts, key), None, length=steps)
         return ts, r.sum()
 
-    ts = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), batch))
+    reset = jax.jit(jax.vmap(env.reset))
+    keys = jax.random.split(jax.random.PRNGKey(0), batch)
+    ts_shape = jax.eval_shape(reset, keys)
     t0 = time.perf_counter()
-    fn = jax.jit(rollout).lower(ts, jax.random.PRNGKey(1)).compile()
-    compile_s = time.perf_counter() - t0
+    fn = jax.jit(rollout).lower(ts_shape, jax.random.PRNGKey(1)).compile()
+    return fn, (reset, keys), time.perf_counter() - t0
+
+
+def time_program(fn, reset_and_keys, repeats: int) -> list[float]:
+    import jax
+
+    reset, keys = reset_and_keys
+    ts = jax.block_until_ready(reset(keys))
     times = []
     for r in range(repeats):
         t0 = time.perf_counter()
         ts, total = fn(ts, jax.random.PRNGKey(2 + r))
         jax.block_until_ready(total)
         times.append(time.perf_counter() - t0)
+    return times
+
+
+def row(name, model, batch, steps, compile_s, times) -> dict:
     run_s = statistics.median(times)
     return {
         "env": name,
@@ -68,9 +89,10 @@ def main(argv=None):
     p.add_argument("--small", action="store_true", help="tiny sizes for a CPU check")
     p.add_argument("--envs", default="hopper,halfcheetah")
     p.add_argument("--models", default="gymnasium,brax")
-    p.add_argument("--batches", default="1,16,256,4096,32768")
-    p.add_argument("--steps", type=int, default=200, help="batched steps per timed scan")
+    p.add_argument("--batches", default="1,32,1024,32768")
+    p.add_argument("--steps", type=int, default=100, help="batched steps per timed scan")
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--compile-workers", type=int, default=4, help="programs compiled at once")
     p.add_argument(
         "--out", default=None, help="JSON path (default benchmarks/results/physics.json)"
     )
@@ -78,29 +100,33 @@ def main(argv=None):
     if args.small:
         args.batches, args.steps, args.repeats = "1,2", 5, 2
         args.models, args.envs = "gymnasium", "halfcheetah"
-    rows = []
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "physics.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     header = environment_record(sys.argv)
-    for name in args.envs.split(","):
-        for model in args.models.split(","):
-            for batch in [int(b) for b in args.batches.split(",")]:
-                row = measure(name, model, batch, args.steps, args.repeats)
-                rows.append(row)
-                print(
-                    json.dumps({k: row[k] for k in ("env", "model", "batch", "env_steps_per_s")}),
-                    flush=True,
-                )
-                record = {**header, "results": rows}
-                with open(
-                    out, "w"
-                ) as f:  # after every row, so a cut-off run keeps what it measured
-                    json.dump(record, f, indent=2)
+    groups = [
+        [(name, model, int(batch), args.steps) for batch in args.batches.split(",")]
+        for name in args.envs.split(",")
+        for model in args.models.split(",")
+    ]
+    rows, compile_wall = [], 0.0
+    for cases in groups:  # compile a group in parallel, then time it with nothing else running
+        t0 = time.perf_counter()
+        with ThreadPoolExecutor(max(1, args.compile_workers)) as pool:
+            built = list(pool.map(lambda c: build(*c), cases))
+        compile_wall += time.perf_counter() - t0
+        header["compile_wall_s"] = compile_wall
+        print(f"compiled {len(cases)} programs in {time.perf_counter() - t0:.1f} s", flush=True)
+        for case, (fn, reset_and_keys, compile_s) in zip(cases, built, strict=True):
+            rows.append(row(*case, compile_s, time_program(fn, reset_and_keys, args.repeats)))
+            keys = ("env", "model", "batch", "env_steps_per_s", "latency_ms_per_step")
+            print(json.dumps({k: rows[-1][k] for k in keys}), flush=True)
+            with open(out, "w") as f:  # after every row, so a cut-off run keeps what it measured
+                json.dump({**header, "results": rows}, f, indent=2)
+        del built
     print_table(
-        rows,
-        ["env", "model", "batch", "compile_s", "env_steps_per_s", "latency_ms_per_step"],
+        rows, ["env", "model", "batch", "compile_s", "env_steps_per_s", "latency_ms_per_step"]
     )
-    return record
+    return {**header, "results": rows}
 
 
 if __name__ == "__main__":

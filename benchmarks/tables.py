@@ -46,11 +46,65 @@ def grid_table(rec: dict) -> str:
     return "\n".join(lines)
 
 
+GENERIC = {  # result kind (a key its rows have) -> columns
+    "speedup_vs_sequential": [
+        "preset",
+        "seeds",
+        "run_s",
+        "cost_vs_1_seed",
+        "speedup_vs_sequential",
+        "env_steps_per_s",
+    ],
+    "phase": ["preset", "phase", "ms_per_step", "share_of_step"],
+    "steady_ratio": [
+        "algo",
+        "env_steps",
+        "rlbench_total_s",
+        "brax_total_s",
+        "total_ratio",
+        "steady_ratio",
+        "rlbench_return",
+        "brax_return",
+    ],
+    "efficiency": ["mode", "devices", "seeds", "run_s", "env_steps_per_s", "efficiency"],
+}
+
+
+def generic_table(rec: dict, columns: list[str]) -> str:
+    def fmt(x):
+        if isinstance(x, float):
+            return f"{x:,.3f}" if abs(x) < 100 else f"{x:,.0f}"
+        return "" if x is None else str(x)
+
+    lines = [
+        f"On {rec['device']} (JAX {rec['jax_version']}, {rec['date']}):",
+        "",
+        "| " + " | ".join(columns) + " |",
+        "|" + "---|" * len(columns),
+    ]
+    for r in rec["results"]:
+        lines.append("| " + " | ".join(fmt(r.get(c)) for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def table(rec: dict) -> str:
+    if "runs" in rec:
+        return grid_table(rec)
+    first = rec["results"][0] if rec["results"] else {}
+    if "model" in first:
+        return physics_table(rec)
+    for key, columns in GENERIC.items():
+        if key in first:
+            return generic_table(rec, columns)
+    raise ValueError("unknown result file")
+
+
 def main(paths):
     for p in paths:
-        rec = json.load(open(p))
+        with open(p) as f:
+            rec = json.load(f)
         print(f"<!-- from {p} -->")
-        print(physics_table(rec) if "results" in rec else grid_table(rec))
+        print(table(rec))
         print()
 
 

@@ -8,6 +8,7 @@ defaults:
 
 seeds: 5                 # independent trials, all in one vmapped XLA program
 seed: 0                  # base key; trial i uses fold_in(PRNGKey(seed), i)
+devices: all             # devices the seeds are split over (jax.sharding): all, or a count
 total_steps: 1000000     # environment steps per trial
 chunk_iterations: 0      # iterations per jitted chunk between progress updates (0 = about 20 chunks)
 checkpoint_every: 1      # chunks between checkpoints (0 = only at the end)
@@ -41,6 +42,7 @@ hydra:
       Run options:
         seeds=5              independent trials, all in one vmapped program
         seed=0               base key; trial i uses fold_in(PRNGKey(seed), i)
+        devices=all          devices the seeds are split over (all, or a count; seeds must divide)
         total_steps=1000000  environment steps per trial
         chunk_iterations=0   iterations per jitted chunk between progress lines (0 = about 20 chunks)
         checkpoint_every=1   chunks between checkpoints (0 = only at the end)

@@ -279,6 +279,7 @@ class RunConfig:
     chunk_iterations: int = 0  # iterations per jitted chunk between progress updates; 0 = automatic
     checkpoint_every: int = 0  # chunks between checkpoints; 0 = only at the end
     out_dir: str = "runs"
+    devices: str | int = "all"  # devices the seed axis is split over: "all" or a count
     env: EnvConfig = field(default_factory=EnvConfig)
 
     def __post_init__(self):
@@ -292,3 +293,11 @@ class RunConfig:
         require(isinstance(self.seed, int), "seed", "an integer", self.seed)
         require(self.chunk_iterations >= 0, "chunk_iterations", ">= 0", self.chunk_iterations)
         require(self.checkpoint_every >= 0, "checkpoint_every", ">= 0", self.checkpoint_every)
+        require(
+            self.devices == "all"
+            or (isinstance(self.devices, int) and not isinstance(self.devices, bool))
+            and self.devices > 0,
+            "devices",
+            "'all' or a positive integer",
+            self.devices,
+        )

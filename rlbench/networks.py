@@ -11,6 +11,37 @@ import jax.numpy as jnp
 ACTIVATIONS = {"relu": nn.relu, "tanh": nn.tanh, "elu": nn.elu, "silu": nn.silu}
 
 
+@jax.custom_batching.custom_vmap
+def _orthonormal(a: jax.Array) -> jax.Array:
+    """[m, n] with m >= n -> Q [m, n] with orthonormal columns, signs fixed by R's diagonal."""
+    q, r = jnp.linalg.qr(a)
+    return q * jnp.sign(jnp.diagonal(r))
+
+
+@_orthonormal.def_vmap
+def _orthonormal_batched(axis_size, in_batched, a):
+    # A batched QR (seeds under vmap, or the twin critics' ensemble) runs on CPU as LAPACK calls
+    # that jaxlib spreads over the intra-op thread pool and then waits for from inside that pool;
+    # on a 2-core machine this deadlocks (measured: jaxlib 0.10.2, 5 vmapped seeds, hangs within
+    # a few calls). One matrix at a time never waits on the pool; it is an init-time cost only.
+    return jax.lax.map(_orthonormal, a), True
+
+
+def orthogonal(scale: float = 1.0):
+    """Orthogonal initialiser for 2-D kernels [fan_in, fan_out] (Saxe et al. 2014): the same draw
+    and the same matrix as ``jax.nn.initializers.orthogonal(scale)``, but safe to vmap."""
+
+    def init(key, shape, dtype=jnp.float32):
+        if len(shape) != 2:
+            raise ValueError(f"orthogonal init expects a 2-D kernel shape, got {shape}")
+        rows, cols = shape
+        tall = (rows, cols) if rows >= cols else (cols, rows)
+        q = _orthonormal(jax.random.normal(key, tall, dtype))
+        return scale * (q if rows >= cols else q.T)
+
+    return init
+
+
 class MLP(nn.Module):
     """[..., D] -> [..., out]: hidden layers with the activation, a linear output layer."""
 
@@ -23,8 +54,8 @@ class MLP(nn.Module):
     def __call__(self, x: jax.Array) -> jax.Array:
         act = ACTIVATIONS[self.activation]
         for width in self.hidden:
-            x = act(nn.Dense(width, kernel_init=nn.initializers.orthogonal(jnp.sqrt(2.0)))(x))
-        return nn.Dense(self.out, kernel_init=nn.initializers.orthogonal(self.out_scale))(x)
+            x = act(nn.Dense(width, kernel_init=orthogonal(jnp.sqrt(2.0)))(x))
+        return nn.Dense(self.out, kernel_init=orthogonal(self.out_scale))(x)
 
 
 class GaussianPolicy(nn.Module):
@@ -81,10 +112,12 @@ class TanhGaussianActor(nn.Module):
 
 
 class TwinQ(nn.Module):
-    """Two independent Q networks: (obs [..., D], action [..., A]) -> Q values [2, ...]."""
+    """Independent Q networks (two: SAC's twin critics): (obs [..., D], action [..., A]) ->
+    Q values [num, ...]. ``num=1`` is the single-critic ablation the profiler measures."""
 
     hidden: Sequence[int]
     activation: str = "relu"
+    num: int = 2
 
     @nn.compact
     def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
@@ -95,6 +128,6 @@ class TwinQ(nn.Module):
             split_rngs={"params": True},
             in_axes=None,
             out_axes=0,
-            axis_size=2,
+            axis_size=self.num,
         )
         return ensemble(self.hidden, 1, self.activation)(x)[..., 0]

@@ -151,9 +151,10 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds) -> str:
     lines = []
     for r in runs:
         s = r["summary"]
-        if s["env"] not in ("hopper", "halfcheetah") or not os.path.isdir(
-            os.path.join(r["dir"], "checkpoint")
-        ):
+        has_policy = os.path.isdir(os.path.join(r["dir"], "checkpoint")) or os.path.exists(
+            os.path.join(r["dir"], "policy.msgpack")
+        )
+        if s["env"] not in ("hopper", "halfcheetah") or not has_policy:
             continue
         ro = rollouts(r["dir"])
         labels = []
@@ -166,7 +167,7 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds) -> str:
                 labels.append(gaits.label_halfcheetah(traj, th))
         order = gaits.HOPPER_LABELS if s["env"] == "hopper" else gaits.CHEETAH_LABELS
         lines.append(f"- {s['algo']} on {s['env']}: {gaits.count_labels(labels, order)}")
-    return "\n".join(lines) or "No run with a checkpoint of a MuJoCo task."
+    return "\n".join(lines) or "No run with a saved policy of a MuJoCo task."
 
 
 def write_report(

@@ -2,7 +2,8 @@
 into place, so a crash leaves either the old file or the new one, never half of one.
 
 Layout: config.yaml, metrics.csv (one row per seed and iteration), summary.json, tb/seed_<i>/,
-checkpoint/ (orbax).
+checkpoint/ (orbax), policy.msgpack (each seed's final acting parameters alone: small enough to copy
+off a GPU host when the checkpoint, with its replay buffers, is not).
 """
 
 from __future__ import annotations
@@ -30,6 +31,40 @@ def atomic_write(path: str, text: str) -> None:
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+
+
+def atomic_write_bytes(path: str, data: bytes) -> None:
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+POLICY_FILE = "policy.msgpack"
+
+
+def write_policy(run_dir: str, policy) -> None:
+    """The batched acting parameters (leaves [S, ...]) as flax msgpack."""
+    from flax import serialization
+
+    atomic_write_bytes(os.path.join(run_dir, POLICY_FILE), serialization.to_bytes(policy))
+
+
+def read_policy(run_dir: str, like):
+    """policy.msgpack restored into the structure of ``like`` (same tree, leaves [S, ...])."""
+    from flax import serialization
+
+    with open(os.path.join(run_dir, POLICY_FILE), "rb") as f:
+        return serialization.from_bytes(like, f.read())
 
 
 def write_json(path: str, obj) -> None:
@@ -88,9 +123,13 @@ def read_metrics(run_dir: str) -> dict[str, np.ndarray]:
     return out
 
 
-def read_summary(run_dir: str) -> dict:
-    with open(os.path.join(run_dir, "summary.json")) as f:
+def read_json(path: str) -> dict:
+    with open(path) as f:
         return json.load(f)
+
+
+def read_summary(run_dir: str) -> dict:
+    return read_json(os.path.join(run_dir, "summary.json"))
 
 
 def final_returns(metrics: dict[str, np.ndarray]) -> np.ndarray:

@@ -17,7 +17,7 @@ import time
 from datetime import UTC, datetime
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
-RUN_KEYS = ("seeds", "seed", "chunk_iterations", "checkpoint_every", "out_dir")
+RUN_KEYS = ("seeds", "seed", "chunk_iterations", "checkpoint_every", "out_dir", "devices")
 
 
 def build_configs(d: dict):
@@ -103,13 +103,25 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
     """Train every seed of one configuration and write the run directory. Returns the summary."""
     import jax
     import numpy as np
-    import yaml
 
     from rlbench import checkpoint, envs, results
     from rlbench.algos import module_for
     from rlbench.config import ConfigError
-    from rlbench.parallel import device_memory_bytes, device_summary, over_seeds, seed_keys
+    from rlbench.parallel import (
+        SeedSharding,
+        device_memory_bytes,
+        device_summary,
+        is_main_process,
+        over_seeds,
+        seed_keys,
+        to_host,
+    )
 
+    try:
+        placement = SeedSharding.create(run_cfg.devices, run_cfg.seeds)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    main_process = is_main_process()
     os.makedirs(run_dir, exist_ok=True)
     algo_mod = module_for(run_cfg.algo)
     env_cfg = run_cfg.env
@@ -123,51 +135,48 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
         env_cfg.episode_length,
     )
     if run_cfg.algo == "sac":
-        need = algo_mod.memory_bytes(algo_cfg, env, run_cfg.seeds)
+        seeds_per_device = run_cfg.seeds // placement.num_devices
+        need = algo_mod.memory_bytes(algo_cfg, env, seeds_per_device)
         have = device_memory_bytes()
         if have is not None and need > 0.9 * have:
-            per_seed = need / run_cfg.seeds
+            per_seed = need / seeds_per_device
             raise ConfigError(
                 f"seeds={run_cfg.seeds} x algo.buffer_size={algo_cfg.buffer_size} needs about "
-                f"{need / 2**30:.1f} GiB but the device has {have / 2**30:.1f} GiB; at most "
-                f"{int(0.9 * have // per_seed)} seeds fit at this buffer size"
+                f"{need / 2**30:.1f} GiB per device ({seeds_per_device} seeds on each of "
+                f"{placement.num_devices}) but a device has {have / 2**30:.1f} GiB; at most "
+                f"{int(0.9 * have // per_seed)} seeds per device fit at this buffer size"
             )
-    device = device_summary()
+    device = {**device_summary(), "seed_devices": placement.num_devices}
     total_iters = algo_cfg.num_iterations
     chunk = run_cfg.chunk_iterations or max(1, math.ceil(total_iters / 20))
     print(
         f"[rlbench] {run_cfg.algo} on {env_cfg.name} ({env_cfg.model} model): {run_cfg.seeds} seeds "
-        f"x {total_iters * algo_cfg.steps_per_iteration:,} env steps on {device['device_kind']} "
-        f"({device['platform']}); writing {run_dir}",
+        f"x {total_iters * algo_cfg.steps_per_iteration:,} env steps on "
+        f"{placement.num_devices} x {device['device_kind']} ({device['platform']}); "
+        f"writing {run_dir}",
         file=sys.stderr,
     )
-    results.atomic_write(
-        os.path.join(run_dir, "config.yaml"),
-        yaml.safe_dump(
-            {
-                "algo": {"name": run_cfg.algo, **_plain(dataclasses.asdict(algo_cfg))},
-                "env": dataclasses.asdict(env_cfg),
-                **{k: getattr(run_cfg, k) for k in RUN_KEYS},
-            },
-            sort_keys=False,
-        ),
-    )
+    write = results.atomic_write if main_process else (lambda *a: None)
+    write(os.path.join(run_dir, "config.yaml"), config_yaml(run_cfg, algo_cfg))
 
-    keys = seed_keys(run_cfg.seed, run_cfg.seeds)
-    init = jax.jit(over_seeds(lambda k: algo_mod.init(algo_cfg, env, k)))
+    keys = placement.put(seed_keys(run_cfg.seed, run_cfg.seeds))
+    init = placement.jit(over_seeds(lambda k: algo_mod.init(algo_cfg, env, k)))
     state = init(keys)
     metrics: dict[str, np.ndarray] = {}
     start = 0
     wall = {"compile_seconds": 0.0, "run_seconds": 0.0}
     if resume:
         state, metrics, start, wall = checkpoint.restore(os.path.join(run_dir, "checkpoint"), state)
+        state = placement.put(state)
         print(f"[rlbench] resumed at iteration {start}/{total_iters}", file=sys.stderr)
 
     compiled = {}
 
     def chunk_fn(n):
         if n not in compiled:
-            fn = jax.jit(over_seeds(algo_mod.make_chunk(algo_cfg, env, n)), donate_argnums=0)
+            fn = placement.jit(
+                over_seeds(algo_mod.make_chunk(algo_cfg, env, n)), num_shared=1, donate=True
+            )
             t0 = time.perf_counter()
             compiled[n] = fn.lower(state, 0).compile()
             wall["compile_seconds"] += time.perf_counter() - t0
@@ -176,7 +185,7 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
     flag = _StopFlag()
     old_int = signal.signal(signal.SIGINT, flag)
     old_term = signal.signal(signal.SIGTERM, flag)
-    writer = _TensorBoard(run_dir, run_cfg.seeds)
+    writer = _TensorBoard(run_dir, run_cfg.seeds if main_process else 0)
     chunks_done = 0
     try:
         while start < total_iters and not flag.stop:
@@ -184,7 +193,7 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
             fn = chunk_fn(n)
             t0 = time.perf_counter()
             state, m = fn(state, start)
-            m = jax.tree.map(np.asarray, jax.block_until_ready(m))
+            m = to_host(jax.block_until_ready(m))
             spent = time.perf_counter() - t0
             # wall-clock at the end of each iteration, spread evenly over the chunk
             m["wall_seconds"] = np.broadcast_to(
@@ -204,8 +213,9 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
                     f"the remaining {total_iters - start} iterations: {eta / 60:.1f} min",
                     file=sys.stderr,
                 )
-            _progress(run_cfg, algo_cfg, start, total_iters, wall["run_seconds"])
-            results.atomic_write(
+            if main_process:
+                _progress(run_cfg, algo_cfg, start, total_iters, wall["run_seconds"])
+            write(
                 os.path.join(run_dir, "metrics.csv"),
                 results.metrics_csv(results.mask_diverged(metrics)),
             )
@@ -213,13 +223,17 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
             every = run_cfg.checkpoint_every
             if last or flag.stop or (every and chunks_done % every == 0):
                 checkpoint.save(os.path.join(run_dir, "checkpoint"), state, metrics, start, wall)
+                policy = to_host(algo_mod.policy_of(state))  # collective: every process
+                if main_process:
+                    results.write_policy(run_dir, policy)
     finally:
         signal.signal(signal.SIGINT, old_int)
         signal.signal(signal.SIGTERM, old_term)
         writer.close()
     print(file=sys.stderr)
     summary = _summary(run_cfg, algo_cfg, metrics, start, total_iters, wall, device, argv)
-    results.write_json(os.path.join(run_dir, "summary.json"), summary)
+    if main_process:
+        results.write_json(os.path.join(run_dir, "summary.json"), summary)
     print(
         f"[rlbench] final return {summary['final_return_mean']:.1f} ± "
         f"{summary['final_return_std']:.1f} over {run_cfg.seeds} seeds; "
@@ -228,6 +242,20 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
         file=sys.stderr,
     )
     return summary
+
+
+def config_yaml(run_cfg, algo_cfg) -> str:
+    """The resolved configuration as a run directory's config.yaml (what resume= reads back)."""
+    import yaml
+
+    return yaml.safe_dump(
+        {
+            "algo": {"name": run_cfg.algo, **_plain(dataclasses.asdict(algo_cfg))},
+            "env": dataclasses.asdict(run_cfg.env),
+            **{k: getattr(run_cfg, k) for k in RUN_KEYS},
+        },
+        sort_keys=False,
+    )
 
 
 def _plain(d: dict) -> dict:
@@ -325,6 +353,10 @@ def _hydra_main():
     def main(cfg):
         import jax
 
+        from rlbench.parallel import maybe_initialize_distributed
+
+        maybe_initialize_distributed()  # multi-host jobs only; before any device is touched
+
         jax.config.update("jax_default_matmul_precision", cfg.matmul_precision)
         from hydra.core.hydra_config import HydraConfig
 
@@ -342,7 +374,11 @@ def _hydra_main():
             print(f"rlbench: invalid configuration: {e}", file=sys.stderr)
             sys.exit(2)
         run_dir = resume_dir or HydraConfig.get().runtime.output_dir
-        execute(run_cfg, algo_cfg, run_dir, resume=bool(resume_dir))
+        try:
+            execute(run_cfg, algo_cfg, run_dir, resume=bool(resume_dir))
+        except ConfigError as e:  # raised before anything compiles (devices, memory)
+            print(f"rlbench: invalid configuration: {e}", file=sys.stderr)
+            sys.exit(2)
 
     main()
 

@@ -52,3 +52,82 @@ def test_grid_small(tmp_path):
     assert [r["label"] for r in record["runs"]] == ["probe_ppo", "probe_sac"]
     for r in record["runs"]:
         assert r["returncode"] == 0 and r["summary"]["complete"], r
+
+
+def test_seeds_small(tmp_path):
+    path = tmp_path / "seeds.json"
+    out = _run(
+        [os.path.join(ROOT, "benchmarks", "seeds.py"), "--small", "--out", str(path)], tmp_path
+    )
+    rows = json.loads(path.read_text())["results"]
+    assert [(r["preset"], r["seeds"]) for r in rows] == [
+        ("ppo_small", 1),
+        ("ppo_small", 2),
+        ("sac_small", 1),
+        ("sac_small", 2),
+    ]
+    for r in rows:
+        assert r["run_s"] > 0 and r["compile_s"] > 0 and r["program_bytes"] > 0
+        assert abs(r["speedup_vs_sequential"] - r["seeds"] / r["cost_vs_1_seed"]) < 1e-9
+    # two seeds' program holds about twice one seed's state
+    by = {(r["preset"], r["seeds"]): r["program_bytes"] for r in rows}
+    assert 1.5 < by[("ppo_small", 2)] / by[("ppo_small", 1)] < 2.5
+    assert "| preset | seeds |" in out.stdout
+
+
+def test_profile_small(tmp_path):
+    path = tmp_path / "profile.json"
+    _run([os.path.join(ROOT, "benchmarks", "profile.py"), "--small", "--out", str(path)], tmp_path)
+    rows = json.loads(path.read_text())["results"]
+    phases = {(r["preset"], r["phase"]) for r in rows}
+    for phase in (
+        "env step",
+        "buffer insert",
+        "buffer sample",
+        "critic update (twin Q)",
+        "actor update",
+        "temperature update",
+        "target update",
+        "ablation: critic update, one Q",
+        "ablation: actor update, no entropy",
+        "WHOLE STEP",
+    ):
+        assert ("sac_small", phase) in phases, phase
+    for phase in ("rollout", "advantages", "update epochs", "WHOLE STEP"):
+        assert ("ppo_small", phase) in phases, phase
+    reasons = [r for r in rows if r["phase"].startswith("study's reason")]
+    assert len(reasons) == 4
+    timed = [r for r in rows if "ms_per_call" in r]
+    assert all(r["ms_per_call"] > 0 for r in timed)
+
+
+def test_scaling_small(tmp_path):
+    path = tmp_path / "scaling.json"
+    env_flags = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
+    out = subprocess.run(
+        [
+            sys.executable,
+            os.path.join(ROOT, "benchmarks", "scaling.py"),
+            "--small",
+            "--out",
+            str(path),
+        ],
+        cwd=str(tmp_path),
+        env={**env_flags, "JAX_PLATFORMS": "cpu"},
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    record = json.loads(path.read_text())
+    assert record["visible"] == 4
+    rows = record["results"]
+    assert [(r["mode"], r["devices"], r["seeds"]) for r in rows] == [
+        ("weak", 1, 1),
+        ("weak", 2, 2),
+        ("weak", 4, 4),
+        ("strong", 1, 4),
+        ("strong", 2, 4),
+        ("strong", 4, 4),
+    ]
+    assert all(r["run_s"] > 0 and r["efficiency"] > 0 for r in rows)

@@ -252,11 +252,22 @@ def update(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration=None) -> tu
     return new_state, metrics
 
 
-def act_deterministic(cfg: PPOConfig, action_size: int, state: PPOState, obs: jax.Array):
+def policy_of(state: PPOState) -> dict:
+    """What acting needs and nothing more (the run's small ``policy.msgpack``)."""
+    return {"actor": state.params["actor"], "obs_stats": state.obs_stats}
+
+
+def act_policy(cfg: PPOConfig, action_size: int, policy: dict, obs: jax.Array):
     """The policy's mean action, clipped to the bounds: obs [N, D] -> [N, A]."""
     actor, _ = networks(cfg, action_size)
-    mean, _ = actor.apply(state.params["actor"], apply_stats(_stats(cfg, state), obs))
+    stats = policy["obs_stats"] if cfg.normalize_obs else None
+    mean, _ = actor.apply(policy["actor"], apply_stats(stats, obs))
     return jnp.clip(mean, -1.0, 1.0)
+
+
+def act_deterministic(cfg: PPOConfig, action_size: int, state: PPOState, obs: jax.Array):
+    """The policy's mean action, clipped to the bounds: obs [N, D] -> [N, A]."""
+    return act_policy(cfg, action_size, policy_of(state), obs)
 
 
 def evaluate_state(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration) -> jax.Array:

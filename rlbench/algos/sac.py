@@ -274,11 +274,21 @@ def update(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> tuple[S
     return state, metrics
 
 
-def act_deterministic(cfg: SACConfig, action_size: int, state: SACState, obs: jax.Array):
+def policy_of(state: SACState) -> dict:
+    """What acting needs and nothing more (the run's small ``policy.msgpack``; no buffer)."""
+    return {"actor": state.actor_params}
+
+
+def act_policy(cfg: SACConfig, action_size: int, policy: dict, obs: jax.Array):
     """tanh of the policy mean: obs [N, D] -> [N, A]."""
     actor, _ = networks(cfg, action_size)
-    mean, _ = actor.apply(state.actor_params, obs)
+    mean, _ = actor.apply(policy["actor"], obs)
     return jnp.tanh(mean)
+
+
+def act_deterministic(cfg: SACConfig, action_size: int, state: SACState, obs: jax.Array):
+    """tanh of the policy mean: obs [N, D] -> [N, A]."""
+    return act_policy(cfg, action_size, policy_of(state), obs)
 
 
 def evaluate_state(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> jax.Array:

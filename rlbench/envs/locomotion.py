@@ -175,8 +175,13 @@ class MjxLocomotion(Env):
             "x_velocity": x_velocity,
             **self._pose(data),
         }
+        # merged, so keys a wrapper keeps in metrics (Brax's training wrappers add some) survive
         return state.replace(
-            pipeline_state=data, obs=self._obs(data), reward=reward, done=done, metrics=metrics
+            pipeline_state=data,
+            obs=self._obs(data),
+            reward=reward,
+            done=done,
+            metrics={**state.metrics, **metrics},
         )
 
     # -- pieces --------------------------------------------------------------------------------

@@ -1,0 +1,300 @@
+"""rlbench against Brax's own trainers: same environment, same device, same env steps, matched
+hyperparameters, in one process.
+
+Brax's ``ppo.train`` and ``sac.train`` drive rlbench's MJX environment directly (it implements
+Brax's ``Env``), wrapped by Brax's own episode/auto-reset wrappers. One seed each (Brax trains one
+seed per call). Reported per algorithm: each trainer's total wall-clock (compile included), its
+steady-state time (from the second progress callback to the last for Brax; the chunks after the
+first for rlbench), the ratio rlbench / Brax of both, and final evaluation returns.
+
+What is matched: environments per step, rollout/unroll length, minibatch count and size, epochs
+(PPO) or updates per step and batch (SAC), learning rate, discount, GAE lambda, clip, entropy
+cost, gradient clipping, observation normalisation, network widths and activation, warm-up and
+buffer size, total env steps. What is not: each library's policy parameterisation (Brax uses a
+tanh-squashed Gaussian with a state-dependent std for PPO; rlbench a Gaussian with a learned
+state-independent log-std) and evaluation schedule.
+
+JAX 0.11 removed ``jax.device_put_replicated``, which Brax 0.14.2 calls; a shim with the same
+meaning is installed when it is missing, and the output says so.
+
+  python benchmarks/brax_compare.py --small
+
+Status: unfinished. The rlbench side runs; Brax's PPO stops in its acting loop, asking for
+``info['time_out']``, which ``bootstrap_on_timeout=True`` needs from the environment. Not in
+CI until it runs end to end.
+  python benchmarks/brax_compare.py --algos ppo --steps 5000000 --out ...
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from benchmarks.common import compose, environment_record, print_table  # noqa: E402
+
+
+def install_shim() -> bool:
+    """jax.device_put_replicated(x, devices) for JAX versions that removed it. Returns whether
+    the shim was needed."""
+    import jax
+    import jax.numpy as jnp
+
+    if hasattr(jax, "device_put_replicated"):
+        return False
+
+    def device_put_replicated(x, devices):
+        mesh = jax.sharding.Mesh(devices, ("replica",))
+        sharding = jax.sharding.NamedSharding(mesh, jax.sharding.PartitionSpec("replica"))
+        return jax.tree.map(
+            lambda a: jax.device_put(jnp.stack([jnp.asarray(a)] * len(devices)), sharding), x
+        )
+
+    jax.device_put_replicated = device_put_replicated
+    return True
+
+
+def brax_ppo_kwargs(cfg, episode_length: int, steps: int) -> dict:
+    """Brax ppo.train arguments for an rlbench PPOConfig (one seed)."""
+    from brax.training.agents.ppo import networks as ppo_networks
+
+    trajectories = cfg.num_envs  # one unroll of every environment per training step
+    assert trajectories % cfg.num_minibatches == 0
+    return dict(
+        num_timesteps=steps,
+        episode_length=episode_length,
+        num_envs=cfg.num_envs,
+        unroll_length=cfg.rollout_steps,
+        batch_size=trajectories // cfg.num_minibatches,
+        num_minibatches=cfg.num_minibatches,
+        num_updates_per_batch=cfg.num_epochs,
+        learning_rate=cfg.learning_rate,
+        entropy_cost=cfg.ent_coef,
+        discounting=cfg.gamma,
+        gae_lambda=cfg.gae_lambda,
+        clipping_epsilon=cfg.clip_eps,
+        vf_loss_coefficient=cfg.vf_coef,
+        max_grad_norm=cfg.max_grad_norm or None,
+        normalize_observations=cfg.normalize_obs,
+        normalize_advantage=cfg.normalize_advantages,
+        reward_scaling=cfg.reward_scale,
+        bootstrap_on_timeout=True,  # rlbench bootstraps at time-limit cut-offs
+        network_factory=lambda obs, act, preprocess_observations_fn: ppo_networks.make_ppo_networks(
+            obs,
+            act,
+            preprocess_observations_fn=preprocess_observations_fn,
+            policy_hidden_layer_sizes=tuple(cfg.actor_hidden),
+            value_hidden_layer_sizes=tuple(cfg.critic_hidden),
+            activation=_activation(cfg.activation),
+        ),
+    )
+
+
+def brax_sac_kwargs(cfg, episode_length: int, steps: int) -> dict:
+    from brax.training.agents.sac import networks as sac_networks
+
+    return dict(
+        num_timesteps=steps,
+        episode_length=episode_length,
+        num_envs=cfg.num_envs,
+        learning_rate=cfg.learning_rate,
+        discounting=cfg.gamma,
+        batch_size=cfg.batch_size,
+        tau=cfg.tau,
+        min_replay_size=cfg.warmup_steps,
+        max_replay_size=cfg.buffer_size,
+        grad_updates_per_step=cfg.updates_per_step,
+        reward_scaling=cfg.reward_scale,
+        normalize_observations=False,
+        network_factory=lambda obs, act, preprocess_observations_fn: sac_networks.make_sac_networks(
+            obs,
+            act,
+            preprocess_observations_fn=preprocess_observations_fn,
+            hidden_layer_sizes=tuple(cfg.actor_hidden),
+            activation=_activation(cfg.activation),
+        ),
+    )
+
+
+def _activation(name: str):
+    import flax.linen as nn
+
+    return {"relu": nn.relu, "silu": nn.swish, "tanh": nn.tanh, "elu": nn.elu}[name]
+
+
+def run_brax(algo: str, cfg, env, episode_length: int, steps: int, num_evals: int) -> dict:
+    if algo == "sac":
+        from brax.training.agents.sac import train as brax_train
+
+        kwargs = brax_sac_kwargs(cfg, episode_length, steps)
+    else:
+        from brax.training.agents.ppo import train as brax_train
+
+        kwargs = brax_ppo_kwargs(cfg, episode_length, steps)
+    stamps = []
+
+    def progress(step, metrics):
+        stamps.append(
+            (time.perf_counter(), int(step), float(metrics.get("eval/episode_reward", 0)))
+        )
+
+    t0 = time.perf_counter()
+    brax_train.train(environment=env, num_evals=num_evals, seed=0, progress_fn=progress, **kwargs)
+    total = time.perf_counter() - t0
+    # stamps[0] is the evaluation before training; [1] follows the first epoch (compile included)
+    steady = stamps[-1][0] - stamps[1][0] if len(stamps) > 2 else None
+    steady_steps = stamps[-1][1] - stamps[1][1] if len(stamps) > 2 else None
+    return {
+        "total_s": total,
+        "steady_s": steady,
+        "steady_env_steps": steady_steps,
+        "steady_env_steps_per_s": steady_steps / steady if steady else None,
+        "final_eval_return": stamps[-1][2],
+        "eval_curve": [(s, r) for _, s, r in stamps],
+        "kwargs": {k: v for k, v in kwargs.items() if k != "network_factory"},
+    }
+
+
+def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dict:
+    import jax
+
+    from rlbench.algos import module_for
+    from rlbench.parallel import over_seeds, seed_keys
+    from rlbench.results import final_returns
+
+    run_cfg, cfg = compose([*overrides, "seeds=1", f"total_steps={steps}"])
+    from benchmarks.common import make_env
+
+    env = make_env(run_cfg)
+    mod = module_for(run_cfg.algo)
+    iters = cfg.num_iterations
+    per_chunk = max(1, iters // chunks)
+    t0 = time.perf_counter()
+    state = jax.jit(over_seeds(lambda k: mod.init(cfg, env, k)))(seed_keys(0, 1))
+    fn = jax.jit(over_seeds(mod.make_chunk(cfg, env, per_chunk)), donate_argnums=0)
+    chunk_times, metrics, done = [], [], 0
+    while done + per_chunk <= iters:
+        t = time.perf_counter()
+        state, m = fn(state, done)
+        metrics.append(jax.tree.map(lambda x: jax.device_get(x), jax.block_until_ready(m)))
+        chunk_times.append(time.perf_counter() - t)
+        done += per_chunk
+    total = time.perf_counter() - t0
+    import numpy as np
+
+    merged = {k: np.concatenate([m[k] for m in metrics], 1) for k in metrics[0]}
+    steady = sum(chunk_times[1:]) if len(chunk_times) > 1 else None
+    steady_steps = (len(chunk_times) - 1) * per_chunk * cfg.steps_per_iteration
+    return (
+        {
+            "total_s": total,
+            "steady_s": steady,
+            "steady_env_steps": steady_steps,
+            "steady_env_steps_per_s": steady_steps / steady if steady else None,
+            "final_eval_return": float(final_returns(merged)[0]),
+            "env_steps": done * cfg.steps_per_iteration,
+        },
+        run_cfg,
+        cfg,
+        env,
+    )
+
+
+PRESETS = {
+    "ppo": ["experiment=tuned_ppo_halfcheetah", "algo.eval_every=50"],
+    "sac": ["experiment=tuned_sac_halfcheetah"],
+    "ppo_small": [
+        "algo=ppo",
+        "env=halfcheetah",
+        "algo.num_envs=8",
+        "algo.rollout_steps=8",
+        "algo.num_minibatches=4",
+        "algo.num_epochs=2",
+        "algo.actor_hidden=[16,16]",
+        "algo.critic_hidden=[16,16]",
+        "algo.eval_every=1000000",
+    ],
+    "sac_small": [
+        "algo=sac",
+        "env=halfcheetah",
+        "algo.num_envs=4",
+        "algo.batch_size=16",
+        "algo.buffer_size=1000",
+        "algo.warmup_steps=40",
+        "algo.log_every=40",
+        "algo.actor_hidden=[16,16]",
+        "algo.critic_hidden=[16,16]",
+        "algo.eval_every=1000000",
+    ],
+}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--small", action="store_true", help="tiny sizes for a CPU check")
+    p.add_argument("--algos", default="ppo,sac")
+    p.add_argument("--steps", type=int, default=5_000_000, help="env steps per trainer")
+    p.add_argument("--evals", type=int, default=5, help="Brax progress points (num_evals)")
+    p.add_argument("--episode-length", type=int, default=1000)
+    p.add_argument("--out", default=None)
+    args = p.parse_args(argv)
+    suffix = "_small" if args.small else ""
+    if args.small:
+        args.steps, args.evals, args.episode_length = 640, 3, 20
+    shim = install_shim()
+    print(f"jax.device_put_replicated shim installed: {shim}", flush=True)
+    out = args.out or os.path.join(os.path.dirname(__file__), "results", "brax_compare.json")
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    header = {**environment_record(sys.argv), "device_put_replicated_shim": shim}
+    rows = []
+    for algo in args.algos.split(","):
+        overrides = PRESETS[algo + suffix]
+        overrides = [*overrides, f"env.episode_length={args.episode_length}"]
+        mine, run_cfg, cfg, env = run_rlbench(algo, overrides, args.steps, args.evals - 1)
+        theirs = run_brax(algo, cfg, env.env, args.episode_length, args.steps, args.evals)
+        row = {
+            "algo": algo,
+            "env": run_cfg.env.name,
+            "env_steps": args.steps,
+            "rlbench_total_s": mine["total_s"],
+            "brax_total_s": theirs["total_s"],
+            "total_ratio": mine["total_s"] / theirs["total_s"],
+            "rlbench_steady_sps": mine["steady_env_steps_per_s"],
+            "brax_steady_sps": theirs["steady_env_steps_per_s"],
+            "steady_ratio": (
+                theirs["steady_env_steps_per_s"] / mine["steady_env_steps_per_s"]
+                if mine["steady_env_steps_per_s"] and theirs["steady_env_steps_per_s"]
+                else None
+            ),
+            "rlbench_return": mine["final_eval_return"],
+            "brax_return": theirs["final_eval_return"],
+            "rlbench": mine,
+            "brax": theirs,
+            "overrides": overrides,
+        }
+        rows.append(row)
+        with open(out, "w") as f:
+            json.dump({**header, "results": rows}, f, indent=2, default=float)
+    print("steady_ratio = rlbench wall-clock / Brax wall-clock for the same steps after compiling")
+    print_table(
+        rows,
+        [
+            "algo",
+            "env_steps",
+            "rlbench_total_s",
+            "brax_total_s",
+            "total_ratio",
+            "steady_ratio",
+            "rlbench_return",
+            "brax_return",
+        ],
+    )
+    return {**header, "results": rows}
+
+
+if __name__ == "__main__":
+    main()
