@@ -5,23 +5,23 @@ Brax's ``ppo.train`` and ``sac.train`` drive rlbench's MJX environment directly 
 Brax's ``Env``), wrapped by Brax's own episode/auto-reset wrappers. One seed each (Brax trains one
 seed per call). Reported per algorithm: each trainer's total wall-clock (compile included), its
 steady-state time (from the second progress callback to the last for Brax; the chunks after the
-first for rlbench), the ratio rlbench / Brax of both, and final evaluation returns.
+first for rlbench), the ratio rlbench / Brax of both, and final evaluation returns. Brax's
+steady-state span includes the evaluations it runs at each progress point; rlbench's chunks
+include its own periodic evaluations (none at --small size).
 
 What is matched: environments per step, rollout/unroll length, minibatch count and size, epochs
 (PPO) or updates per step and batch (SAC), learning rate, discount, GAE lambda, clip, entropy
 cost, gradient clipping, observation normalisation, network widths and activation, warm-up and
 buffer size, total env steps. What is not: each library's policy parameterisation (Brax uses a
 tanh-squashed Gaussian with a state-dependent std for PPO; rlbench a Gaussian with a learned
-state-independent log-std) and evaluation schedule.
+state-independent log-std), time-limit handling (Brax masks truncated steps out of GAE; rlbench
+bootstraps from the last state's value) and evaluation schedule.
 
 JAX 0.11 removed ``jax.device_put_replicated``, which Brax 0.14.2 calls; a shim with the same
 meaning is installed when it is missing, and the output says so.
 
-  python benchmarks/brax_compare.py --small
+  python benchmarks/brax_compare.py --small     # ~5 min on 2 CPU cores (Brax's compiles); not in CI
 
-Status: unfinished. The rlbench side runs; Brax's PPO stops in its acting loop, asking for
-``info['time_out']``, which ``bootstrap_on_timeout=True`` needs from the environment. Not in
-CI until it runs end to end.
   python benchmarks/brax_compare.py --algos ppo --steps 5000000 --out ...
 """
 
@@ -82,7 +82,9 @@ def brax_ppo_kwargs(cfg, episode_length: int, steps: int) -> dict:
         normalize_observations=cfg.normalize_obs,
         normalize_advantage=cfg.normalize_advantages,
         reward_scaling=cfg.reward_scale,
-        bootstrap_on_timeout=True,  # rlbench bootstraps at time-limit cut-offs
+        # Brax's default: its EpisodeWrapper marks time-limit steps as truncation and its GAE masks
+        # them; bootstrap_on_timeout would need the environment to set info["time_out"] itself
+        bootstrap_on_timeout=False,
         network_factory=lambda obs, act, preprocess_observations_fn: ppo_networks.make_ppo_networks(
             obs,
             act,
@@ -110,12 +112,14 @@ def brax_sac_kwargs(cfg, episode_length: int, steps: int) -> dict:
         grad_updates_per_step=cfg.updates_per_step,
         reward_scaling=cfg.reward_scale,
         normalize_observations=False,
-        network_factory=lambda obs, act, preprocess_observations_fn: sac_networks.make_sac_networks(
-            obs,
-            act,
-            preprocess_observations_fn=preprocess_observations_fn,
-            hidden_layer_sizes=tuple(cfg.actor_hidden),
-            activation=_activation(cfg.activation),
+        network_factory=lambda observation_size, action_size, preprocess_observations_fn, **_: (
+            sac_networks.make_sac_networks(
+                observation_size,
+                action_size,
+                preprocess_observations_fn=preprocess_observations_fn,
+                hidden_layer_sizes=tuple(cfg.actor_hidden),
+                activation=_activation(cfg.activation),
+            )
         ),
     )
 

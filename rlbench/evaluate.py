@@ -128,7 +128,8 @@ def mjx_returns(run_dir: str, episodes: int = 10, seed: int = 12345) -> np.ndarr
 def gymnasium_returns(run_dir: str, episodes: int = 10, seed: int = 12345) -> np.ndarray:
     """Every seed's final policy in Gymnasium's own environment on CPU MuJoCo: returns [S, E].
 
-    Episodes end as Gymnasium ends them (termination, or its 1000-step TimeLimit).
+    Episodes end as Gymnasium ends them (termination, or its 1000-step TimeLimit), or at the run's
+    own time limit where that is shorter, as in MJX.
     """
     import gymnasium as gym
     import jax
@@ -151,12 +152,13 @@ def gymnasium_returns(run_dir: str, episodes: int = 10, seed: int = 12345) -> np
         g = gym.make(envs.GYMNASIUM_IDS[name])
         for e in range(episodes):
             obs, _ = g.reset(seed=seed + 1000 * s + e)
-            total, done = 0.0, False
+            total, done, t = 0.0, False, 0
             while not done:
                 action = np.asarray(act(p, jnp.asarray(obs, jnp.float32)), np.float64)
                 obs, reward, terminated, truncated, _ = g.step(action)
                 total += float(reward)
-                done = terminated or truncated
+                t += 1
+                done = terminated or truncated or t >= run_cfg.env.episode_length
             out[s, e] = total
         g.close()
     return out
