@@ -208,6 +208,17 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
     )
 
 
+TABLE_COLUMNS = [
+    "algo",
+    "env_steps",
+    "rlbench_total_s",
+    "brax_total_s",
+    "total_ratio",
+    "steady_ratio",
+    "rlbench_return",
+    "brax_return",
+]
+
 PRESETS = {
     "ppo": ["experiment=tuned_ppo_halfcheetah", "algo.eval_every=50"],
     "sac": ["experiment=tuned_sac_halfcheetah"],
@@ -284,19 +295,7 @@ def main(argv=None):
         with open(out, "w") as f:
             json.dump({**header, "results": rows}, f, indent=2, default=float)
     print("steady_ratio = rlbench wall-clock / Brax wall-clock for the same steps after compiling")
-    print_table(
-        rows,
-        [
-            "algo",
-            "env_steps",
-            "rlbench_total_s",
-            "brax_total_s",
-            "total_ratio",
-            "steady_ratio",
-            "rlbench_return",
-            "brax_return",
-        ],
-    )
+    print_table(rows, TABLE_COLUMNS)
     return {**header, "results": rows}
 
 

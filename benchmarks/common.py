@@ -29,16 +29,19 @@ def environment_record(argv) -> dict:
     }
 
 
-def print_table(rows: list[dict], columns: list[str]) -> None:
+def markdown_table(rows: list[dict], columns: list[str], missing: str = "None") -> str:
     def fmt(x):
         if isinstance(x, float):
             return f"{x:,.3f}" if abs(x) < 100 else f"{x:,.0f}"
-        return str(x)
+        return missing if x is None else str(x)
 
-    print("| " + " | ".join(columns) + " |")
-    print("|" + "---|" * len(columns))
-    for r in rows:
-        print("| " + " | ".join(fmt(r.get(c, "")) for c in columns) + " |")
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(fmt(r.get(c, "")) for c in columns) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def print_table(rows: list[dict], columns: list[str]) -> None:
+    print(markdown_table(rows, columns))
 
 
 _HYDRA = threading.Lock()  # hydra's global state is not thread-safe

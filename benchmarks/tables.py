@@ -6,7 +6,13 @@ python benchmarks/tables.py benchmarks/results/*.json
 from __future__ import annotations
 
 import json
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from benchmarks import brax_compare  # noqa: E402
+from benchmarks.common import markdown_table  # noqa: E402
 
 
 def physics_table(rec: dict) -> str:
@@ -46,7 +52,7 @@ def grid_table(rec: dict) -> str:
     return "\n".join(lines)
 
 
-GENERIC = {  # result kind (a key its rows have) -> columns
+GENERIC = {  # result kind (a key its rows have) -> README columns
     "speedup_vs_sequential": [
         "preset",
         "seeds",
@@ -56,35 +62,14 @@ GENERIC = {  # result kind (a key its rows have) -> columns
         "env_steps_per_s",
     ],
     "phase": ["preset", "phase", "ms_per_step", "share_of_step"],
-    "steady_ratio": [
-        "algo",
-        "env_steps",
-        "rlbench_total_s",
-        "brax_total_s",
-        "total_ratio",
-        "steady_ratio",
-        "rlbench_return",
-        "brax_return",
-    ],
+    "steady_ratio": brax_compare.TABLE_COLUMNS,
     "efficiency": ["mode", "devices", "seeds", "run_s", "env_steps_per_s", "efficiency"],
 }
 
 
 def generic_table(rec: dict, columns: list[str]) -> str:
-    def fmt(x):
-        if isinstance(x, float):
-            return f"{x:,.3f}" if abs(x) < 100 else f"{x:,.0f}"
-        return "" if x is None else str(x)
-
-    lines = [
-        f"On {rec['device']} (JAX {rec['jax_version']}, {rec['date']}):",
-        "",
-        "| " + " | ".join(columns) + " |",
-        "|" + "---|" * len(columns),
-    ]
-    for r in rec["results"]:
-        lines.append("| " + " | ".join(fmt(r.get(c)) for c in columns) + " |")
-    return "\n".join(lines)
+    title = f"On {rec['device']} (JAX {rec['jax_version']}, {rec['date']}):"
+    return title + "\n\n" + markdown_table(rec["results"], columns, missing="")
 
 
 def table(rec: dict) -> str:
