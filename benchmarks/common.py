@@ -23,6 +23,7 @@ def environment_record(argv) -> dict:
         "host": platform.node(),
         "cpu_count": os.cpu_count(),
         "matmul_precision": str(jax.config.jax_default_matmul_precision),
+        "xla_flags": os.environ.get("XLA_FLAGS", ""),
         "date": datetime.now(UTC).isoformat(timespec="seconds"),
         "git_revision": _git_revision(),
         "command": " ".join(["python", *argv]),

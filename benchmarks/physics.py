@@ -29,13 +29,27 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from benchmarks.common import environment_record, print_table  # noqa: E402
 
 
-def build(name: str, model: str, batch: int, steps: int):
+def parse_solver(spec: str) -> tuple[int | None, int | None]:
+    """``default`` -> the model file's solver settings; ``4x8`` -> 4 solver and 8 line-search
+    iterations."""
+    if spec == "default":
+        return None, None
+    try:
+        it, ls = (int(v) for v in spec.split("x"))
+    except ValueError:
+        raise SystemExit(
+            f"--solvers: '{spec}' is neither 'default' nor ITERxLS (e.g. 4x8)"
+        ) from None
+    return it, ls
+
+
+def build(name: str, model: str, batch: int, steps: int, solver: str = "default"):
     """(compiled scan of `steps` batched steps, batched reset, seconds the compile took)."""
     import jax
 
     from rlbench import envs
 
-    env = envs.TrainEnv(envs.make(name, model), 1000)
+    env = envs.TrainEnv(envs.make(name, model, *parse_solver(solver)), 1000)
 
     def rollout(ts, key):
         def body(carry, _):
@@ -69,11 +83,12 @@ def time_program(fn, reset_and_keys, repeats: int) -> list[float]:
     return times
 
 
-def row(name, model, batch, steps, compile_s, times) -> dict:
+def row(name, model, batch, steps, solver, compile_s, times) -> dict:
     run_s = statistics.median(times)
     return {
         "env": name,
         "model": model,
+        "solver": solver,
         "batch": batch,
         "steps": steps,
         "compile_s": round(compile_s, 3),
@@ -94,6 +109,17 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--compile-workers", type=int, default=4, help="programs compiled at once")
     p.add_argument(
+        "--solvers",
+        default="default",
+        help="constraint-solver settings to compare: 'default' (the model file's) or ITERxLS",
+    )
+    p.add_argument(
+        "--group-by",
+        choices=["env-model", "env", "all"],
+        default="env-model",
+        help="which programs compile together before they are timed",
+    )
+    p.add_argument(
         "--out", default=None, help="JSON path (default benchmarks/results/physics.json)"
     )
     args = p.parse_args(argv)
@@ -103,11 +129,25 @@ def main(argv=None):
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "physics.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     header = environment_record(sys.argv)
-    groups = [
-        [(name, model, int(batch), args.steps) for batch in args.batches.split(",")]
-        for name in args.envs.split(",")
-        for model in args.models.split(",")
-    ]
+    solvers = args.solvers.split(",")
+    for spec in solvers:
+        parse_solver(spec)  # refuse a bad spec before anything compiles
+    models = args.models.split(",")
+
+    def cases(name, group_models):
+        return [
+            (name, model, int(batch), args.steps, solver)
+            for model in group_models
+            for solver in solvers
+            for batch in args.batches.split(",")
+        ]
+
+    if args.group_by == "all":
+        groups = [[c for name in args.envs.split(",") for c in cases(name, models)]]
+    elif args.group_by == "env":
+        groups = [cases(name, models) for name in args.envs.split(",")]
+    else:
+        groups = [cases(name, [m]) for name in args.envs.split(",") for m in models]
     rows, compile_wall = [], 0.0
     for cases in groups:  # compile a group in parallel, then time it with nothing else running
         t0 = time.perf_counter()
@@ -118,13 +158,14 @@ def main(argv=None):
         print(f"compiled {len(cases)} programs in {time.perf_counter() - t0:.1f} s", flush=True)
         for case, (fn, reset_and_keys, compile_s) in zip(cases, built, strict=True):
             rows.append(row(*case, compile_s, time_program(fn, reset_and_keys, args.repeats)))
-            keys = ("env", "model", "batch", "env_steps_per_s", "latency_ms_per_step")
+            keys = ("env", "model", "solver", "batch", "env_steps_per_s", "latency_ms_per_step")
             print(json.dumps({k: rows[-1][k] for k in keys}), flush=True)
             with open(out, "w") as f:  # after every row, so a cut-off run keeps what it measured
                 json.dump({**header, "results": rows}, f, indent=2)
         del built
     print_table(
-        rows, ["env", "model", "batch", "compile_s", "env_steps_per_s", "latency_ms_per_step"]
+        rows,
+        ["env", "model", "solver", "batch", "compile_s", "env_steps_per_s", "latency_ms_per_step"],
     )
     return {**header, "results": rows}
 

@@ -17,14 +17,17 @@ from benchmarks.common import markdown_table  # noqa: E402
 
 def physics_table(rec: dict) -> str:
     lines = [
-        f"Raw environment steps/s on {rec['device']} (JAX {rec['jax_version']}, {rec['date']}):",
+        f"Raw environment steps/s on {rec['device']} (JAX {rec['jax_version']}, {rec['date']}"
+        + (f", XLA_FLAGS `{rec['xla_flags']}`" if rec.get("xla_flags") else "")
+        + "):",
         "",
-        "| env | model | batch | env steps/s | ms per batched step | compile s |",
-        "|---|---|---:|---:|---:|---:|",
+        "| env | model | solver | batch | env steps/s | ms per batched step | compile s |",
+        "|---|---|---|---:|---:|---:|---:|",
     ]
     for r in rec["results"]:
         lines.append(
-            f"| {r['env']} | {r['model']} | {r['batch']} | {r['env_steps_per_s']:,.0f} | "
+            f"| {r['env']} | {r['model']} | {r.get('solver', 'default')} | {r['batch']} | "
+            f"{r['env_steps_per_s']:,.0f} | "
             f"{r['latency_ms_per_step']:.3f} | {r['compile_s']:.1f} |"
         )
     return "\n".join(lines)

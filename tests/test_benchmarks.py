@@ -5,6 +5,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -32,7 +34,17 @@ def test_physics_small(tmp_path):
     rows = record["results"]
     assert [r["batch"] for r in rows] == [1, 2]
     assert all(r["env_steps_per_s"] > 0 and r["compile_s"] > 0 for r in rows)
-    assert "| env | model | batch |" in out.stdout
+    assert "| env | model | solver | batch |" in out.stdout
+
+
+def test_physics_solver_spec():
+    sys.path.insert(0, ROOT)
+    from benchmarks.physics import parse_solver
+
+    assert parse_solver("default") == (None, None)
+    assert parse_solver("4x8") == (4, 8)
+    with pytest.raises(SystemExit, match="--solvers"):
+        parse_solver("four")
 
 
 def test_grid_small(tmp_path):
