@@ -188,6 +188,8 @@ PARTS = {
     ],
     "ppo": ["rollout", "advantages", "update epochs"],
 }
+# the environment steps alone, in the same program shape and batch as training: the ceiling
+CEILING = {"sac": "env step", "ppo": "env steps alone (inside rollout)"}
 
 
 def ppo_phases(cfg, env) -> dict:
@@ -351,8 +353,16 @@ def measure(label, seeds, reps, repeats, workers) -> list[dict]:
             "share_of_step": parts / whole,
         }
     )
+    get = {r["phase"]: r["ms_per_step"] for r in rows}
+    rows.append(  # issue 9's target: training reaches >= half the raw physics rate at this batch
+        {
+            "preset": label,
+            "phase": "training / physics ceiling (same batch)",
+            "ms_per_step": None,
+            "share_of_step": get[CEILING[algo]] / whole,
+        }
+    )
     if algo == "sac":
-        get = {r["phase"]: r["ms_per_step"] for r in rows}
         answers = {
             "replay buffer (insert + sample)": get["buffer insert"] + get["buffer sample"],
             "twin critics (twin minus one Q)": get["critic update (twin Q)"]

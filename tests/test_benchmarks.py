@@ -111,6 +111,11 @@ def test_profile_small(tmp_path):
     assert len(reasons) == 4
     timed = [r for r in rows if "ms_per_call" in r]
     assert all(r["ms_per_call"] > 0 for r in timed)
+    ceiling = {r["preset"]: r for r in rows if r["phase"].startswith("training / physics")}
+    assert set(ceiling) == {"sac_small", "ppo_small"}
+    for label, r in ceiling.items():  # the env steps are part of the whole step, so 0 < ratio
+        whole = next(x for x in rows if x["preset"] == label and x["phase"] == "WHOLE STEP")
+        assert 0 < r["share_of_step"] and whole["ms_per_step"] > 0
 
 
 def test_scaling_small(tmp_path):
