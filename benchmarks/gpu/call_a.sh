@@ -1,9 +1,13 @@
-# GPU call A: tuned PPO on HalfCheetah against the 5-minute target, then the physics sweep.
-# bash benchmarks/gpu/call_a.sh   (OUT is the folder that comes back)
+# GPU call A: the physics sweep (both envs, both models, batch 1 to 32768); the 1-GPU point of
+# the scaling curve; batch-1 latency under two solver settings, with and without CUDA-graph while
+# loops (XLA command buffers).   bash benchmarks/gpu/call_a.sh   (OUT: the folder that comes back)
 . benchmarks/gpu/setup.sh
-python3 benchmarks/grid.py --runs benchmarks/runs_gpu_c.txt --work /tmp/grid --out $OUT/grid_c.json
-tail -3 /tmp/grid/*.log
-tar czf $OUT/runs_c.tgz -C /tmp/grid --exclude=checkpoint .
-timeout $((585 - SECONDS)) python3 benchmarks/physics.py --group-by env --compile-workers 8 \
-  --steps 50 --out $OUT/physics.json
+timeout 280 python3 benchmarks/physics.py --group-by env --compile-workers 8 --steps 50 \
+  --out $OUT/physics.json
+timeout 150 python3 benchmarks/scaling.py --preset ppo_tuned --devices 1 --per-device 4 \
+  --total 8 --out $OUT/scaling.json
+CMDBUF="--xla_gpu_enable_command_buffer=FUSION,CUBLAS,CUSTOM_CALL,CONDITIONAL,WHILE --xla_gpu_graph_min_graph_size=1"
+LAT="--envs hopper,halfcheetah --models gymnasium --batches 1 --solvers default,4x8 --group-by all --compile-workers 8 --steps 50"
+XLA_FLAGS="$CMDBUF" timeout $((585 - SECONDS)) python3 benchmarks/physics.py $LAT \
+  --out $OUT/latency_cmdbuf.json
 python3 benchmarks/tables.py $OUT/*.json
