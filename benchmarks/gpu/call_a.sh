@@ -6,7 +6,7 @@ timeout 260 python3 benchmarks/physics.py --group-by env --compile-workers 8 --s
   --out $OUT/physics.json
 timeout 130 python3 benchmarks/scaling.py --preset ppo_tuned --devices 1 --per-device 4 \
   --total 8 --out $OUT/scaling.json
-CMDBUF="--xla_gpu_enable_command_buffer=FUSION,CUBLAS,CUSTOM_CALL,CONDITIONAL,WHILE --xla_gpu_graph_min_graph_size=1"
+CMDBUF="--xla_gpu_enable_command_buffer=+WHILE,+CONDITIONAL --xla_gpu_graph_min_graph_size=1"
 LAT="--envs hopper,halfcheetah --models gymnasium --batches 1 --solvers default,4x8 --group-by all --compile-workers 8 --steps 50"
 timeout 80 python3 benchmarks/physics.py --envs hopper,halfcheetah --models gymnasium --batches 1,1024 \
   --solvers 4x8 --group-by all --compile-workers 8 --steps 50 --out $OUT/latency_4x8.json
