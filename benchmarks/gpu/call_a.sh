@@ -2,14 +2,16 @@
 # the scaling curve; batch-1 latency under two solver settings, with and without CUDA-graph while
 # loops (XLA command buffers).   bash benchmarks/gpu/call_a.sh   (OUT: the folder that comes back)
 . benchmarks/gpu/setup.sh
-timeout 260 python3 benchmarks/physics.py --group-by env --compile-workers 8 --steps 50 \
+END=${DEADLINE:-585}  # seconds after the start by which everything has finished
+left() { echo $((END - SECONDS)); }
+timeout 250 python3 benchmarks/physics.py --group-by env --compile-workers 8 --steps 50 \
   --out $OUT/physics.json
-timeout 130 python3 benchmarks/scaling.py --preset ppo_tuned --devices 1 --per-device 4 \
+timeout $(($(left) < 130 ? $(left) : 130)) python3 benchmarks/scaling.py --preset ppo_tuned --devices 1 --per-device 4 \
   --total 8 --out $OUT/scaling.json
 CMDBUF="--xla_gpu_enable_command_buffer=+WHILE,+CONDITIONAL --xla_gpu_graph_min_graph_size=1"
 LAT="--envs hopper,halfcheetah --models gymnasium --batches 1 --solvers default,4x8 --group-by all --compile-workers 8 --steps 50"
-timeout 80 python3 benchmarks/physics.py --envs hopper,halfcheetah --models gymnasium --batches 1,1024 \
+[ $(left) -gt 60 ] && timeout $(($(left) < 80 ? $(left) : 80)) python3 benchmarks/physics.py --envs hopper,halfcheetah --models gymnasium --batches 1,1024 \
   --solvers 4x8 --group-by all --compile-workers 8 --steps 50 --out $OUT/latency_4x8.json
-XLA_FLAGS="$CMDBUF" timeout $((585 - SECONDS)) python3 benchmarks/physics.py $LAT \
+[ $(left) -gt 60 ] && XLA_FLAGS="$CMDBUF" timeout $(left) python3 benchmarks/physics.py $LAT \
   --out $OUT/latency_cmdbuf.json
 python3 benchmarks/tables.py $OUT/*.json
