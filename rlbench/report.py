@@ -19,6 +19,7 @@ import numpy as np
 from rlbench import results
 from rlbench.analysis import gaits, stats
 
+STUDY_STEPS = 1_000_000  # the study's 1000 episodes at HalfCheetah's fixed 1000 steps
 # The study's wall-clock per trial (minutes), from its text.
 STUDY_MINUTES = {
     ("ppo", "hopper"): 30,
@@ -131,13 +132,14 @@ def cost(runs: list[dict]) -> str:
         s = r["summary"]
         per_trial = (s["run_seconds"] + s["compile_seconds"]) / s["seeds"]
         study = STUDY_MINUTES.get((s["algo"], s["env"]))
-        # only a trial as long as the study's (1000 episodes; 1M steps on HalfCheetah) compares
+        # only a trial as long as the study's (1000 episodes; 1M steps on HalfCheetah) compares;
+        # PPO's 2048-step rollouts make 488 iterations = 999,424 steps, 99.94% of it
         if not study:
             ratio = "n/a"
-        elif s["env_steps_per_seed"] < 1_000_000:
+        elif s["env_steps_per_seed"] < 0.99 * STUDY_STEPS:
             ratio = "n/a (shorter than the study's trials)"
         else:
-            ratio = f"{study * 60 / per_trial:,.0f}x"
+            ratio = f"{study * 60 / per_trial:,.1f}x"
         lines.append(
             f"| {s['algo']} | {s['env']} | {per_trial:,.1f} ({s['device']['device_kind']}, "
             f"{s['env_steps_per_seed']:,} steps) | {study or 'n/a'} | {ratio} |"

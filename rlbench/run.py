@@ -71,6 +71,10 @@ def _versions() -> dict:
 
 
 def _git_revision() -> str:
+    """The checkout's commit; ``RLBENCH_GIT_REVISION`` wins (a copied checkout, such as the GPU
+    host's, can carry a stale ``.git``)."""
+    if os.environ.get("RLBENCH_GIT_REVISION"):
+        return os.environ["RLBENCH_GIT_REVISION"]
     try:
         return (
             subprocess.run(

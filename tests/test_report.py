@@ -74,3 +74,27 @@ def test_report_cli(two_runs, tmp_path):
     )
     assert out.returncode == 0, out.stderr[-2000:]
     assert os.path.exists(tmp_path / "report.md")
+
+
+def _cost_run(steps: int, seconds: float) -> dict:
+    summary = {
+        "algo": "ppo",
+        "env": "halfcheetah",
+        "seeds": 5,
+        "run_seconds": seconds - 50.0,
+        "compile_seconds": 50.0,
+        "env_steps_per_seed": steps,
+        "device": {"device_kind": "cpu"},
+    }
+    return {"summary": summary}
+
+
+def test_cost_compares_only_trials_as_long_as_the_studys():
+    from rlbench.report import cost
+
+    # 488 PPO iterations of 2048 steps = 999,424 steps: the study's trial; 3600 s over 5 seeds is
+    # 720 s a trial against the study's 30 min = 2.5x
+    full = cost([_cost_run(999_424, 3600.0)])
+    assert "| 720.0 (cpu, 999,424 steps) | 30 | 2.5x |" in full
+    short = cost([_cost_run(500_000, 3600.0)])
+    assert "n/a (shorter than the study's trials)" in short

@@ -25,3 +25,12 @@ def test_csv_round_trip_and_atomic_write(tmp_path):
     np.testing.assert_array_equal(back["a"], m["a"])
     assert np.isnan(back["b"]).all()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".tmp-")]
+
+
+def test_git_revision_prefers_the_environment(monkeypatch):
+    from rlbench.run import _git_revision
+
+    monkeypatch.setenv("RLBENCH_GIT_REVISION", "abc1234")
+    assert _git_revision() == "abc1234"
+    monkeypatch.delenv("RLBENCH_GIT_REVISION")
+    assert _git_revision() not in ("", "abc1234")

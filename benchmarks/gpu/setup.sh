@@ -5,3 +5,6 @@ python3 -m pip install -q --no-index --no-deps --no-compile --no-cache-dir --upg
 export PYTHONPATH=$PWD:/tmp/site PYTHONUNBUFFERED=1 JAX_DEFAULT_MATMUL_PRECISION=highest
 export MUJOCO_GL=glfw  # nothing renders on the GPU host; videos are rendered on a CPU
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv
+# the commit of the tree that was sent (written here by `git rev-parse HEAD > .revision` and
+# carried): the device's copy of .git can lag it
+[ -f .revision ] && export RLBENCH_GIT_REVISION=$(cat .revision)
