@@ -8,3 +8,7 @@ nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv
 # the commit of the tree that was sent (written here by `git rev-parse HEAD > .revision` and
 # carried): the device's copy of .git can lag it
 [ -f .revision ] && export RLBENCH_GIT_REVISION=$(cat .revision)
+# one deadline for the whole call: DEADLINE seconds after the start (default 585)
+END=${DEADLINE:-585}
+left() { echo $((END - SECONDS)); }
+upto() { echo $(($(left) < $1 ? $(left) : $1)); }  # the smaller of $1 and the time left
