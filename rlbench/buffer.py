@@ -1,48 +1,92 @@
 """A circular replay buffer as a pure pytree, one per seed (vmap adds the seed axis).
 
-Storage is [rows, num_envs, ...]: each insert writes one row holding a transition of every
-environment, so an insert is a single dynamic-update-slice, never a roll of the whole buffer.
+Storage is one float32 array [rows, num_envs, width]: a row holds a transition of every
+environment, its fields packed side by side (``layout`` says where). An insert is a single
+dynamic-update-slice and a sample a single gather, never a roll of the whole buffer. One array
+rather than one per field also matters for speed: with five arrays, XLA copied some of them
+whole on every environment step of the study's SAC preset (1M rows), which tripled its cost.
 """
 
 from __future__ import annotations
+
+import math
 
 import jax
 import jax.numpy as jnp
 from flax import struct
 
+# (name, first column, shape of one environment's value, dtype)
+Field = tuple[str, int, tuple[int, ...], str]
+
 
 @struct.dataclass
 class ReplayBuffer:
-    data: dict  # name -> [rows, num_envs, ...]
+    storage: jax.Array  # [rows, num_envs, width] float32
     position: jax.Array  # [] int32, the next row to write
     size: jax.Array  # [] int32, rows written so far (at most rows)
+    layout: tuple[Field, ...] = struct.field(pytree_node=False)
 
     @property
     def rows(self) -> int:
-        return jax.tree.leaves(self.data)[0].shape[0]
+        return self.storage.shape[-3]
 
     @property
     def num_envs(self) -> int:
-        return jax.tree.leaves(self.data)[0].shape[1]
+        return self.storage.shape[-2]
+
+    @property
+    def data(self) -> dict:
+        """name -> [rows, num_envs, ...]: every stored field, unpacked (for inspection)."""
+        return unpack(self.layout, self.storage)
+
+
+def _layout(example: dict) -> tuple[Field, ...]:
+    fields, start = [], 0
+    for name in sorted(example):
+        x = example[name]
+        shape = tuple(x.shape[1:])
+        fields.append((name, start, shape, jnp.dtype(x.dtype).name))
+        start += math.prod(shape)
+    return tuple(fields)
+
+
+def _width(layout: tuple[Field, ...]) -> int:
+    name, start, shape, _ = layout[-1]
+    return start + math.prod(shape)
+
+
+def pack(row: dict) -> jax.Array:
+    """{name: [..., *shape]} -> [..., width] float32, fields in name order."""
+    lead = jax.tree.leaves(row)[0].shape[:1]
+    return jnp.concatenate(
+        [row[k].reshape(lead + (-1,)).astype(jnp.float32) for k in sorted(row)], axis=-1
+    )
+
+
+def unpack(layout: tuple[Field, ...], packed: jax.Array) -> dict:
+    """[..., width] -> {name: [..., *shape]} in each field's own dtype."""
+    lead = packed.shape[:-1]
+    return {
+        name: packed[..., start : start + math.prod(shape)].reshape(lead + shape).astype(dtype)
+        for name, start, shape, dtype in layout
+    }
 
 
 def init_buffer(rows: int, example: dict) -> ReplayBuffer:
     """Empty buffer of ``rows`` rows shaped like ``example`` (leaves [num_envs, ...])."""
-    data = jax.tree.map(lambda x: jnp.zeros((rows,) + x.shape, x.dtype), example)
-    return ReplayBuffer(data, jnp.zeros((), jnp.int32), jnp.zeros((), jnp.int32))
+    layout = _layout(example)
+    num_envs = jax.tree.leaves(example)[0].shape[0]
+    storage = jnp.zeros((rows, num_envs, _width(layout)), jnp.float32)
+    return ReplayBuffer(storage, jnp.zeros((), jnp.int32), jnp.zeros((), jnp.int32), layout)
 
 
 def insert(buffer: ReplayBuffer, row: dict) -> ReplayBuffer:
     """Write one row (leaves [num_envs, ...]) at the write position, overwriting the oldest."""
-    data = jax.tree.map(
-        lambda store, x: jax.lax.dynamic_update_index_in_dim(store, x, buffer.position, 0),
-        buffer.data,
-        row,
-    )
-    return ReplayBuffer(
-        data,
-        (buffer.position + 1) % buffer.rows,
-        jnp.minimum(buffer.size + 1, buffer.rows),
+    storage = jax.lax.dynamic_update_index_in_dim(buffer.storage, pack(row), buffer.position, 0)
+    return buffer.replace(
+        storage=storage,
+        position=(buffer.position + 1) % buffer.rows,
+        size=jnp.minimum(buffer.size + 1, buffer.rows),
     )
 
 
@@ -51,9 +95,10 @@ def sample(buffer: ReplayBuffer, key: jax.Array, batch_size: int) -> dict:
     row_key, env_key = jax.random.split(key)
     rows = jax.random.randint(row_key, (batch_size,), 0, jnp.maximum(buffer.size, 1))
     envs = jax.random.randint(env_key, (batch_size,), 0, buffer.num_envs)
-    return jax.tree.map(lambda store: store[rows, envs], buffer.data)
+    return unpack(buffer.layout, buffer.storage[rows, envs])
 
 
 def bytes_per_seed(rows: int, example: dict) -> int:
     """Device bytes one seed's buffer takes (example leaves [num_envs, ...])."""
-    return sum(rows * x.size * x.dtype.itemsize for x in jax.tree.leaves(example))
+    num_envs = jax.tree.leaves(example)[0].shape[0]
+    return rows * num_envs * _width(_layout(example)) * 4
