@@ -8,6 +8,7 @@ progress, checkpoints and atomically written results in the run directory.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import signal
@@ -70,9 +71,11 @@ def _versions() -> dict:
     return out
 
 
+@functools.cache
 def _git_revision() -> str:
-    """The checkout's commit; ``RLBENCH_GIT_REVISION`` wins (a copied checkout, such as the GPU
-    host's, can carry a stale ``.git``)."""
+    """The checkout's commit when this process first asked (``main`` asks at start-up, so a run
+    names the code it imported, not a commit made while it ran); ``RLBENCH_GIT_REVISION`` wins
+    (a copied checkout, such as the GPU host's, can carry a stale ``.git``)."""
     if os.environ.get("RLBENCH_GIT_REVISION"):
         return os.environ["RLBENCH_GIT_REVISION"]
     try:
@@ -360,6 +363,7 @@ def _hydra_main():
         from rlbench.parallel import maybe_initialize_distributed
 
         maybe_initialize_distributed()  # multi-host jobs only; before any device is touched
+        _git_revision()  # the code this process imported, whatever is committed while it runs
 
         jax.config.update("jax_default_matmul_precision", cfg.matmul_precision)
         from hydra.core.hydra_config import HydraConfig

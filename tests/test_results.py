@@ -30,7 +30,11 @@ def test_csv_round_trip_and_atomic_write(tmp_path):
 def test_git_revision_prefers_the_environment(monkeypatch):
     from rlbench.run import _git_revision
 
+    _git_revision.cache_clear()
     monkeypatch.setenv("RLBENCH_GIT_REVISION", "abc1234")
     assert _git_revision() == "abc1234"
     monkeypatch.delenv("RLBENCH_GIT_REVISION")
+    assert _git_revision() == "abc1234"  # fixed at the first call: the code the run imported
+    _git_revision.cache_clear()
     assert _git_revision() not in ("", "abc1234")
+    _git_revision.cache_clear()
