@@ -51,12 +51,13 @@ def _layout(example: dict) -> tuple[Field, ...]:
 
 
 def _width(layout: tuple[Field, ...]) -> int:
-    name, start, shape, _ = layout[-1]
+    _, start, shape, _ = layout[-1]
     return start + math.prod(shape)
 
 
 def pack(row: dict) -> jax.Array:
-    """{name: [..., *shape]} -> [..., width] float32, fields in name order."""
+    """{name: [num_envs, *shape]} -> [num_envs, width] float32, fields in name order. Integer
+    fields round-trip exactly while |x| < 2**24 (transitions hold flags and small counts)."""
     lead = jax.tree.leaves(row)[0].shape[:1]
     return jnp.concatenate(
         [row[k].reshape(lead + (-1,)).astype(jnp.float32) for k in sorted(row)], axis=-1
