@@ -25,9 +25,18 @@ def x64():
     jax.config.update("jax_enable_x64", False)
 
 
+# The solver cap (4 Newton, 8 line-search iterations; NOTES.md entry 6) is 3-5x faster on a GPU; it
+# must keep the same parity, or it changes the physics.
+SOLVERS = {"default": (None, None), "4x8": (4, 8)}
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize("name", envs.STUDY_ENVS)
-def test_parity_with_gymnasium(name, x64):
-    env = envs.make(name)
+def test_parity_with_gymnasium(name, solver, x64):
+    env = envs.make(name, "gymnasium", *SOLVERS[solver])
+    iterations, ls_iterations = SOLVERS[solver]
+    if iterations is not None:  # the cap really reaches the compiled model
+        assert (env.sys.opt.iterations, env.sys.opt.ls_iterations) == (iterations, ls_iterations)
     ref = gym.make(envs.GYMNASIUM_IDS[name])
     assert ref.spec.max_episode_steps == 1000
     g = ref.unwrapped
