@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from rlbench import results
+from rlbench import checkpoint, results
 
 PPO = [
     "algo=ppo",
@@ -76,7 +76,8 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(full_run, tmp_path):
     ckpt = os.path.join(d, "checkpoint")
     deadline = time.time() + 300
     while time.time() < deadline and proc.poll() is None:
-        if os.path.isdir(ckpt) and any(n.startswith("step_") for n in os.listdir(ckpt)):
+        # a complete checkpoint: orbax writes under a temporary step_* name, then renames it
+        if checkpoint._steps(ckpt):
             break
         time.sleep(0.05)
     assert proc.poll() is None, "the run finished before it could be killed"
