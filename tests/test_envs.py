@@ -33,8 +33,8 @@ SOLVERS = {"default": (None, None), "4x8": (4, 8)}
 @pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize("name", envs.STUDY_ENVS)
 def test_parity_with_gymnasium(name, solver, x64):
-    env = envs.make(name, "gymnasium", *SOLVERS[solver])
     iterations, ls_iterations = SOLVERS[solver]
+    env = envs.make(name, "gymnasium", iterations, ls_iterations)
     if iterations is not None:  # the cap really reaches the compiled model
         assert (env.sys.opt.iterations, env.sys.opt.ls_iterations) == (iterations, ls_iterations)
     ref = gym.make(envs.GYMNASIUM_IDS[name])
