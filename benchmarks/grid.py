@@ -42,14 +42,30 @@ def read_runs(path: str):
     return runs
 
 
-def run_one(label: str, budget: int, overrides: list[str], out_dir: str) -> dict:
+def start_run(label: str, overrides: list[str], out_dir: str, env: dict | None = None) -> dict:
+    """Start ``python -m rlbench.run`` for one run in its own process; returns its handle."""
     run_dir = os.path.join(out_dir, label)
     cmd = [sys.executable, "-m", "rlbench.run", *overrides, f"hydra.run.dir={run_dir}"]
-    t0 = time.perf_counter()
     log = open(os.path.join(out_dir, f"{label}.log"), "w")
-    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(
+        cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, **(env or {})}
+    )
+    return {
+        "label": label,
+        "overrides": overrides,
+        "run_dir": run_dir,
+        "proc": proc,
+        "log": log,
+        "t0": time.perf_counter(),
+    }
+
+
+def finish_run(handle: dict, budget: float) -> dict:
+    """Wait for a started run until ``budget`` seconds after its start, then SIGTERM it (it
+    finishes its chunk and writes its results; killed 90 s later if it has not). Its record."""
+    proc = handle["proc"]
     try:
-        proc.wait(timeout=budget)
+        proc.wait(timeout=max(0.0, budget - (time.perf_counter() - handle["t0"])))
     except subprocess.TimeoutExpired:
         proc.send_signal(signal.SIGTERM)  # the run stops after its chunk and writes its results
         try:
@@ -57,17 +73,40 @@ def run_one(label: str, budget: int, overrides: list[str], out_dir: str) -> dict
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
-    log.close()
-    wall = time.perf_counter() - t0
-    summary_path = os.path.join(run_dir, "summary.json")
+    handle["log"].close()
+    wall = time.perf_counter() - handle["t0"]
+    summary_path = os.path.join(handle["run_dir"], "summary.json")
     summary = json.load(open(summary_path)) if os.path.exists(summary_path) else None
     return {
-        "label": label,
-        "command": "python -m rlbench.run " + " ".join(overrides),
+        "label": handle["label"],
+        "command": "python -m rlbench.run " + " ".join(handle["overrides"]),
         "returncode": proc.returncode,
         "process_wall_seconds": wall,
         "summary": summary,
     }
+
+
+def run_one(label: str, budget: int, overrides: list[str], out_dir: str) -> dict:
+    return finish_run(start_run(label, overrides, out_dir), budget)
+
+
+def run_concurrently(runs, out_dir: str) -> list[dict]:
+    """Start every run at once on the same device, each limited to an equal share of its memory
+    (XLA_PYTHON_CLIENT_MEM_FRACTION). Their wall-clocks are then contended: each record says how
+    many runs shared the device."""
+    share = {"XLA_PYTHON_CLIENT_MEM_FRACTION": f"{0.9 / len(runs):.3f}"}
+    handles = [(start_run(label, ov, out_dir, share), budget) for label, budget, ov in runs]
+    for label, budget, ov in runs:
+        print(f"[grid] {label}: {' '.join(ov)} (budget {budget} s, concurrent)", flush=True)
+    results = []
+    for h, budget in handles:
+        results.append({**finish_run(h, budget), "concurrent_runs": len(runs)})
+        s = results[-1]["summary"] or {}
+        print(
+            f"[grid] {h['label']}: {s.get('final_return_mean')} complete={s.get('complete')}",
+            flush=True,
+        )
+    return results
 
 
 def main(argv=None):
@@ -76,18 +115,24 @@ def main(argv=None):
     p.add_argument("--runs", help="runs file: <label> <budget s> <overrides...> per line")
     p.add_argument("--work", default="runs/grid", help="where the run directories go")
     p.add_argument("--out", default=None, help="JSON path for the collected summaries")
+    p.add_argument(
+        "--concurrent",
+        action="store_true",
+        help="start every run at once on one device (each gets an equal memory share); their "
+        "wall-clocks are then contended and say so",
+    )
     args = p.parse_args(argv)
     runs = SMALL_RUNS if args.small else read_runs(args.runs)
     os.makedirs(args.work, exist_ok=True)
-    results = []
-    for label, budget, overrides in runs:
+    results = run_concurrently(runs, args.work) if args.concurrent else []
+    for label, budget, overrides in [] if args.concurrent else runs:
         print(f"[grid] {label}: {' '.join(overrides)} (budget {budget} s)", flush=True)
         results.append(run_one(label, budget, overrides, args.work))
         s = results[-1]["summary"] or {}
         print(
             f"[grid] {label}: {s.get('final_return_mean')} complete={s.get('complete')}", flush=True
         )
-    record = {**environment_record(sys.argv), "runs": results}
+    record = {**environment_record(sys.argv), "concurrent": args.concurrent, "runs": results}
     out = args.out or os.path.join(args.work, "grid.json")
     with open(out, "w") as f:
         json.dump(record, f, indent=2)

@@ -47,7 +47,8 @@ def test_physics_solver_spec():
         parse_solver("four")
 
 
-def test_grid_small(tmp_path):
+@pytest.mark.parametrize("concurrent", [False, True])
+def test_grid_small(tmp_path, concurrent):
     path = tmp_path / "grid.json"
     _run(
         [
@@ -57,13 +58,16 @@ def test_grid_small(tmp_path):
             str(tmp_path / "w"),
             "--out",
             str(path),
-        ],
+        ]
+        + (["--concurrent"] if concurrent else []),
         tmp_path,
     )
     record = json.loads(path.read_text())
+    assert record["concurrent"] is concurrent
     assert [r["label"] for r in record["runs"]] == ["probe_ppo", "probe_sac"]
     for r in record["runs"]:
         assert r["returncode"] == 0 and r["summary"]["complete"], r
+        assert r.get("concurrent_runs") == (2 if concurrent else None)
 
 
 def test_seeds_small(tmp_path):
