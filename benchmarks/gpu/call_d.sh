@@ -1,6 +1,6 @@
 # GPU call D: four results runs at once on one GPU (grid.py --concurrent; each run's wall-clock is
 # contended and its record says so): study PPO on both environments with parallel collection,
-# and tuned SAC on both for 1M steps.   DEADLINE=575 bash benchmarks/gpu/call_d.sh
+# and tuned SAC on both for 1M steps.   DEADLINE=590 bash benchmarks/gpu/call_d.sh
 . benchmarks/gpu/setup.sh
 python3 benchmarks/grid.py --concurrent --runs benchmarks/runs_gpu_d.txt --work /tmp/grid \
   --out $OUT/grid_d.json
