@@ -81,6 +81,7 @@ def finish_run(handle: dict, budget: float) -> dict:
         "label": handle["label"],
         "command": "python -m rlbench.run " + " ".join(handle["overrides"]),
         "returncode": proc.returncode,
+        "budget_seconds": budget,
         "process_wall_seconds": wall,
         "summary": summary,
     }
@@ -121,8 +122,16 @@ def main(argv=None):
         help="start every run at once on one device (each gets an equal memory share); their "
         "wall-clocks are then contended and say so",
     )
+    p.add_argument(
+        "--max-budget",
+        type=int,
+        default=None,
+        help="cap every run's budget at this many seconds (to fit a deadline)",
+    )
     args = p.parse_args(argv)
     runs = SMALL_RUNS if args.small else read_runs(args.runs)
+    if args.max_budget is not None:
+        runs = [(label, min(budget, args.max_budget), ov) for label, budget, ov in runs]
     os.makedirs(args.work, exist_ok=True)
     results = run_concurrently(runs, args.work) if args.concurrent else []
     for label, budget, overrides in [] if args.concurrent else runs:

@@ -59,7 +59,7 @@ def test_grid_small(tmp_path, concurrent):
             "--out",
             str(path),
         ]
-        + (["--concurrent"] if concurrent else []),
+        + (["--concurrent", "--max-budget", "290"] if concurrent else []),
         tmp_path,
     )
     record = json.loads(path.read_text())
@@ -68,6 +68,7 @@ def test_grid_small(tmp_path, concurrent):
     for r in record["runs"]:
         assert r["returncode"] == 0 and r["summary"]["complete"], r
         assert r.get("concurrent_runs") == (2 if concurrent else None)
+        assert r["budget_seconds"] == (290 if concurrent else 300)
 
 
 def test_seeds_small(tmp_path):
