@@ -4,7 +4,7 @@
 #   DEADLINE=575 bash benchmarks/gpu/call_e.sh
 . benchmarks/gpu/setup.sh
 python3 benchmarks/grid.py --runs benchmarks/runs_gpu_c_cap.txt --work /tmp/grid_e \
-  --out $OUT/grid_e.json
+  --max-budget $(($(left) - 40)) --out $OUT/grid_e.json
 tail -n 3 /tmp/grid_e/*.log
 tar czf $OUT/runs_e.tgz -C /tmp/grid_e --exclude=checkpoint .
 [ $(left) -gt 90 ] && timeout $(upto 170) python3 benchmarks/brax_compare.py --algos ppo \
