@@ -87,8 +87,22 @@ def finish_run(handle: dict, budget: float) -> dict:
     }
 
 
-def run_one(label: str, budget: int, overrides: list[str], out_dir: str) -> dict:
-    return finish_run(start_run(label, overrides, out_dir), budget)
+def print_result(record: dict) -> None:
+    s = record["summary"] or {}
+    print(
+        f"[grid] {record['label']}: {s.get('final_return_mean')} complete={s.get('complete')}",
+        flush=True,
+    )
+
+
+def run_sequentially(runs, out_dir: str) -> list[dict]:
+    """Each run in turn, alone on the device."""
+    results = []
+    for label, budget, overrides in runs:
+        print(f"[grid] {label}: {' '.join(overrides)} (budget {budget} s)", flush=True)
+        results.append(finish_run(start_run(label, overrides, out_dir), budget))
+        print_result(results[-1])
+    return results
 
 
 def run_concurrently(runs, out_dir: str) -> list[dict]:
@@ -102,11 +116,7 @@ def run_concurrently(runs, out_dir: str) -> list[dict]:
     results = []
     for h, budget in handles:
         results.append({**finish_run(h, budget), "concurrent_runs": len(runs)})
-        s = results[-1]["summary"] or {}
-        print(
-            f"[grid] {h['label']}: {s.get('final_return_mean')} complete={s.get('complete')}",
-            flush=True,
-        )
+        print_result(results[-1])
     return results
 
 
@@ -133,14 +143,7 @@ def main(argv=None):
     if args.max_budget is not None:
         runs = [(label, min(budget, args.max_budget), ov) for label, budget, ov in runs]
     os.makedirs(args.work, exist_ok=True)
-    results = run_concurrently(runs, args.work) if args.concurrent else []
-    for label, budget, overrides in [] if args.concurrent else runs:
-        print(f"[grid] {label}: {' '.join(overrides)} (budget {budget} s)", flush=True)
-        results.append(run_one(label, budget, overrides, args.work))
-        s = results[-1]["summary"] or {}
-        print(
-            f"[grid] {label}: {s.get('final_return_mean')} complete={s.get('complete')}", flush=True
-        )
+    results = (run_concurrently if args.concurrent else run_sequentially)(runs, args.work)
     record = {**environment_record(sys.argv), "concurrent": args.concurrent, "runs": results}
     out = args.out or os.path.join(args.work, "grid.json")
     with open(out, "w") as f:
