@@ -65,16 +65,18 @@ def scan_iterations(
     start: jax.Array | int,
     num: int,
     eval_every: int,
+    total: int,
 ):
     """Run ``num`` iterations from iteration index ``start``; every ``eval_every``-th one (counting
-    from 1) also evaluates. Returns (state, metrics with leaves [num]). The iteration index is the
+    from 1) also evaluates, and so does the run's last (index ``total - 1``), so that a run's final
+    evaluation is always of its final policy. Returns (state, metrics with leaves [num]). The iteration index is the
     scan's own input, not part of the seed-batched state, so under ``vmap`` the evaluation stays a
     real branch rather than being computed every iteration."""
 
     def body(state, i):
         state, metrics = update(state, i)
         metrics["eval_return"] = jax.lax.cond(
-            (i + 1) % eval_every == 0,
+            ((i + 1) % eval_every == 0) | (i + 1 == total),
             lambda s: evaluate_state(s, i).astype(jnp.float32),
             lambda s: jnp.float32(jnp.nan),
             state,

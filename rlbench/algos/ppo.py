@@ -285,6 +285,7 @@ def make_chunk(cfg: PPOConfig, env: TrainEnv, num: int):
         start,
         num,
         cfg.eval_every,
+        cfg.num_iterations,
     )
 
 

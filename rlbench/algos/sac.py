@@ -306,6 +306,7 @@ def make_chunk(cfg: SACConfig, env: TrainEnv, num: int):
         start,
         num,
         cfg.eval_every,
+        cfg.num_iterations,
     )
 
 
