@@ -59,9 +59,23 @@ def mosaic(tiles: list[np.ndarray], columns: int) -> np.ndarray:
     return np.concatenate(rows, axis=1)
 
 
+def frame_stride(dt: float, max_fps: float) -> int:
+    """Render every k-th step, the smallest k that keeps playback at or under ``max_fps`` in real
+    time: Hopper (dt 0.008 s, 125 steps/s) at 30 fps -> every 5th step, played at 25 fps."""
+    if dt <= 0 or max_fps <= 0:
+        raise ValueError(f"dt and max_fps must be positive, got dt={dt}, max_fps={max_fps}")
+    return max(1, int(np.ceil(1.0 / (dt * max_fps) - 1e-9)))
+
+
 def write_videos(
-    run_dir: str, steps: int = 200, width: int = 240, height: int = 180, fps: int | None = None
+    run_dir: str,
+    steps: int | None = None,
+    width: int = 240,
+    height: int = 180,
+    max_fps: float = 30.0,
 ) -> list[str]:
+    """One video per seed and a mosaic of all, of the first ``steps`` steps of each seed's
+    deterministic episode (the whole episode by default), in real time."""
     import mediapy
 
     from rlbench.evaluate import load_run, rollouts
@@ -70,13 +84,15 @@ def write_videos(
     r = rollouts(run_dir)  # the whole episode, so each label carries the episode's full return
     if "qpos" not in r:
         raise ValueError("this task has no MuJoCo model to render")
-    fps = fps or int(round(1.0 / env.env.dt))
+    stride = frame_stride(env.env.dt, max_fps)
+    fps = 1.0 / (env.env.dt * stride)
     out_dir = os.path.join(run_dir, "videos")
     os.makedirs(out_dir, exist_ok=True)
     paths, tiles = [], []
     for s in range(r["returns"].shape[0]):
-        n = max(1, min(steps, int(r["lengths"][s])))
-        frames = render_frames(env.env.mj_model, r["qpos"][s, :n], r["qvel"][s, :n], width, height)
+        n = max(1, int(r["lengths"][s]) if steps is None else min(steps, int(r["lengths"][s])))
+        qpos, qvel = r["qpos"][s, :n:stride], r["qvel"][s, :n:stride]
+        frames = render_frames(env.env.mj_model, qpos, qvel, width, height)
         frames = label(frames, f"seed {s}  return {r['returns'][s]:.0f}")
         path = os.path.join(out_dir, f"seed_{s}.mp4")
         mediapy.write_video(path, frames, fps=fps)
@@ -91,12 +107,18 @@ def main(argv=None):
     p = argparse.ArgumentParser(description="Render every seed's final policy of a run.")
     p.add_argument("run_dir")
     p.add_argument(
-        "--steps", type=int, default=200, help="episode steps to render (time limit 1000)"
+        "--steps", type=int, default=None, help="episode steps to render (default: all, up to 1000)"
     )
     p.add_argument("--width", type=int, default=240)
     p.add_argument("--height", type=int, default=180)
+    p.add_argument(
+        "--max-fps", type=float, default=30.0,
+        help="playback frame rate cap; steps are skipped so the video plays in real time",
+    )
     args = p.parse_args(argv)
-    for path in write_videos(args.run_dir, args.steps, args.width, args.height):
+    if args.steps is not None and args.steps < 1:
+        p.error(f"--steps must be at least 1, got {args.steps}")
+    for path in write_videos(args.run_dir, args.steps, args.width, args.height, args.max_fps):
         print(path)
 
 

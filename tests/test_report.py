@@ -98,3 +98,16 @@ def test_cost_compares_only_trials_as_long_as_the_studys():
     assert "| 720.0 (cpu, 999,424 steps) | 30 | 2.5x |" in full
     short = cost([_cost_run(500_000, 3600.0)])
     assert "n/a (shorter than the study's trials)" in short
+
+
+def test_frame_stride_plays_in_real_time():
+    from rlbench.video import frame_stride
+
+    assert frame_stride(0.008, 30) == 5  # Hopper: 125 steps/s -> every 5th, 25 fps
+    assert frame_stride(0.05, 30) == 1  # HalfCheetah: 20 steps/s, every step
+    assert frame_stride(1 / 60, 30) == 2  # exactly twice the cap: every 2nd, 30 fps
+    for dt in (0.002, 0.008, 0.01, 0.05):
+        k = frame_stride(dt, 30)
+        assert 1 / (dt * k) <= 30 + 1e-9 and (k == 1 or 1 / (dt * (k - 1)) > 30)
+    with pytest.raises(ValueError, match="max_fps"):
+        frame_stride(0.008, 0)
