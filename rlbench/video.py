@@ -112,7 +112,9 @@ def main(argv=None):
     p.add_argument("--width", type=int, default=240)
     p.add_argument("--height", type=int, default=180)
     p.add_argument(
-        "--max-fps", type=float, default=30.0,
+        "--max-fps",
+        type=float,
+        default=30.0,
         help="playback frame rate cap; steps are skipped so the video plays in real time",
     )
     args = p.parse_args(argv)

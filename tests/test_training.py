@@ -21,15 +21,17 @@ def evaluated(start, num, eval_every, total):
         count_update, eval_of_count, jnp.int32(start), start, num, eval_every, total
     )
     ev = np.asarray(m["eval_return"])
-    return int(state), {int(i): float(e) for i, e in zip(m["iteration"], ev) if np.isfinite(e)}
+    return int(state), {
+        int(i): float(e) for i, e in zip(m["iteration"], ev, strict=True) if np.isfinite(e)
+    }
 
 
 @pytest.mark.parametrize(
     "eval_every,total,expected",
     [
         (3, 7, {2: 30.0, 5: 60.0, 6: 70.0}),  # the last iteration evaluates though 7 % 3 != 0
-        (61, 488, {60: 610.0, 121: 1220.0, 182: 1830.0, 243: 2440.0, 304: 3050.0, 365: 3660.0,
-                   426: 4270.0, 487: 4880.0}),  # a multiple: no extra evaluation
+        # 488 = 8 x 61: the 8th periodic evaluation is the last iteration, no extra one
+        (61, 488, {k: 10.0 * (k + 1) for k in range(60, 488, 61)}),
         (10, 488, {**{k: 10.0 * (k + 1) for k in range(9, 488, 10)}, 487: 4880.0}),
     ],
 )
