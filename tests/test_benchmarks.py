@@ -153,3 +153,27 @@ def test_scaling_small(tmp_path):
         ("strong", 4, 4),
     ]
     assert all(r["run_s"] > 0 and r["efficiency"] > 0 for r in rows)
+
+
+@pytest.mark.parametrize(
+    "runs_file",
+    sorted(f for f in os.listdir(os.path.join(ROOT, "benchmarks")) if f.startswith("runs_")),
+)
+def test_runs_files_compose(runs_file):
+    """Every run a GPU call would start composes into valid configs here, before device time is
+    spent on it: labels unique, budgets positive, overrides known, values allowed."""
+    import shlex
+
+    from benchmarks.common import compose
+
+    labels = []
+    with open(os.path.join(ROOT, "benchmarks", runs_file)) as f:
+        for line in f:
+            if not line.strip() or line.lstrip().startswith("#"):
+                continue
+            label, budget, *overrides = shlex.split(line)
+            assert int(budget) > 0, (runs_file, label)
+            run_cfg, algo_cfg = compose(overrides)
+            assert algo_cfg.num_iterations >= 1, (runs_file, label)
+            labels.append(label)
+    assert labels and len(labels) == len(set(labels)), runs_file
