@@ -59,6 +59,9 @@ def mosaic(tiles: list[np.ndarray], columns: int) -> np.ndarray:
     return np.concatenate(rows, axis=1)
 
 
+CRF = 30  # H.264 constant rate factor: a whole 5-seed mosaic in ~2 MB, small enough for git
+
+
 def frame_stride(dt: float, max_fps: float) -> int:
     """Render every k-th step, the smallest k that keeps playback at or under ``max_fps`` in real
     time: Hopper (dt 0.008 s, 125 steps/s) at 30 fps -> every 5th step, played at 25 fps."""
@@ -95,11 +98,11 @@ def write_videos(
         frames = render_frames(env.env.mj_model, qpos, qvel, width, height)
         frames = label(frames, f"seed {s}  return {r['returns'][s]:.0f}")
         path = os.path.join(out_dir, f"seed_{s}.mp4")
-        mediapy.write_video(path, frames, fps=fps)
+        mediapy.write_video(path, frames, fps=fps, crf=CRF)
         paths.append(path)
         tiles.append(frames)
     path = os.path.join(out_dir, "mosaic.mp4")
-    mediapy.write_video(path, mosaic(tiles, columns=min(len(tiles), 3)), fps=fps)
+    mediapy.write_video(path, mosaic(tiles, columns=min(len(tiles), 3)), fps=fps, crf=CRF)
     return [*paths, path]
 
 

@@ -48,7 +48,7 @@ def test_video_of_a_few_frames_on_cpu(tmp_path):
     import mediapy
 
     from rlbench import envs
-    from rlbench.video import label, mosaic, render_frames
+    from rlbench.video import CRF, label, mosaic, render_frames
 
     env = envs.make("hopper")
     m = env.mj_model
@@ -61,7 +61,7 @@ def test_video_of_a_few_frames_on_cpu(tmp_path):
     video = mosaic(tiles, columns=2)
     assert video.shape == (4, 64, 192, 3)
     path = tmp_path / "mosaic.mp4"
-    mediapy.write_video(str(path), video, fps=10)
+    mediapy.write_video(str(path), video, fps=10, crf=CRF)
     assert len(mediapy.read_video(str(path))) == 4
 
 
