@@ -69,9 +69,9 @@ def scan_iterations(
 ):
     """Run ``num`` iterations from iteration index ``start``; every ``eval_every``-th one (counting
     from 1) also evaluates, and so does the run's last (index ``total - 1``), so that a run's final
-    evaluation is always of its final policy. Returns (state, metrics with leaves [num]). The iteration index is the
-    scan's own input, not part of the seed-batched state, so under ``vmap`` the evaluation stays a
-    real branch rather than being computed every iteration."""
+    evaluation is always of its final policy. Returns (state, metrics with leaves [num]). The
+    iteration index is the scan's own input, not part of the seed-batched state, so under ``vmap``
+    the evaluation stays a real branch rather than being computed every iteration."""
 
     def body(state, i):
         state, metrics = update(state, i)
