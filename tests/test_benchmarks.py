@@ -162,18 +162,13 @@ def test_scaling_small(tmp_path):
 def test_runs_files_compose(runs_file):
     """Every run a GPU call would start composes into valid configs here, before device time is
     spent on it: labels unique, budgets positive, overrides known, values allowed."""
-    import shlex
-
     from benchmarks.common import compose
+    from benchmarks.grid import read_runs
 
-    labels = []
-    with open(os.path.join(ROOT, "benchmarks", runs_file)) as f:
-        for line in f:
-            if not line.strip() or line.lstrip().startswith("#"):
-                continue
-            label, budget, *overrides = shlex.split(line)
-            assert int(budget) > 0, (runs_file, label)
-            run_cfg, algo_cfg = compose(overrides)
-            assert algo_cfg.num_iterations >= 1, (runs_file, label)
-            labels.append(label)
+    runs = read_runs(os.path.join(ROOT, "benchmarks", runs_file))  # as grid.py reads it
+    for label, budget, overrides in runs:
+        assert budget > 0, (runs_file, label)
+        run_cfg, algo_cfg = compose(overrides)
+        assert algo_cfg.num_iterations >= 1, (runs_file, label)
+    labels = [label for label, _, _ in runs]
     assert labels and len(labels) == len(set(labels)), runs_file
