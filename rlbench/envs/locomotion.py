@@ -20,6 +20,8 @@ import mujoco
 from brax.envs.base import Env, State
 from mujoco import mjx
 
+from rlbench.envs import cpu_lapack
+
 INFO_KEYS = (
     "forward_reward",
     "ctrl_cost",
@@ -97,6 +99,7 @@ class MjxLocomotion(Env):
         solver_iterations: int | None = None,
         ls_iterations: int | None = None,
     ):
+        cpu_lapack.install()  # before anything lowers: jaxlib 0.10 CPU LAPACK can deadlock
         self.spec = spec
         mj_model = mujoco.MjModel.from_xml_path(gymnasium_asset(spec.xml))
         if solver_iterations is not None:
@@ -224,6 +227,7 @@ class BraxModelEnv(Env):
     def __init__(self, name: str):
         from brax import envs as brax_envs
 
+        cpu_lapack.install()
         self.name = name
         self.inner = brax_envs.get_environment(name, backend="mjx")
         self.dt = float(self.inner.dt)
