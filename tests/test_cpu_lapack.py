@@ -56,3 +56,14 @@ def test_large_batches_avoid_the_lapack_kernels_and_agree_with_numpy():
     for m in (big, small):
         ref = np.linalg.solve(m.astype(np.float64), np.ones(m.shape[:-1] + (1,)))
         np.testing.assert_allclose(np.asarray(jax.jit(_solve)(m)), ref, rtol=1e-4, atol=1e-6)
+
+
+def test_an_unknown_jax_layout_leaves_jax_alone_and_says_so(monkeypatch):
+    from jax._src.lax import linalg
+
+    monkeypatch.setattr(cpu_lapack, "_installed", False)
+    monkeypatch.setattr(cpu_lapack, "needed", lambda: True)
+    monkeypatch.delattr(linalg, "_triangular_solve_cpu_lower")
+    with pytest.warns(UserWarning, match="_triangular_solve_cpu_lower"):
+        assert cpu_lapack.install() is False
+    assert cpu_lapack._installed is False

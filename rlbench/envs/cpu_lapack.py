@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 
 FIXED_IN = (0, 11, 1)
 _installed = False
@@ -38,11 +39,13 @@ def needed(jaxlib_version: str | None = None) -> bool:
     """Whether this jaxlib has the deadlocking kernel (and the user did not opt out)."""
     if os.environ.get("RLBENCH_CPU_LAPACK") == "1":
         return False
-    if jaxlib_version is None:
-        import jaxlib
+    return _version(jaxlib_version or _jaxlib_version()) < FIXED_IN
 
-        jaxlib_version = jaxlib.__version__
-    return _version(jaxlib_version) < FIXED_IN
+
+def _jaxlib_version() -> str:
+    import jaxlib
+
+    return jaxlib.__version__
 
 
 LAPACK_MIN_SPLIT_FLOPS = 200_000  # jaxlib's kMinWorkPerTask: smaller batches run inline
@@ -79,6 +82,15 @@ def install() -> bool:
     from jax._src.interpreters import mlir
     from jax._src.lax import linalg
 
+    names = ("_cholesky_cpu_lowering", "_cholesky_lowering", "_triangular_solve_cpu_lower")
+    missing = [n for n in (*names, "_triangular_solve_lowering") if not hasattr(linalg, n)]
+    if missing:  # a jaxlib this guard was not written against: leave JAX as it is, say so
+        warnings.warn(
+            f"rlbench: jaxlib {_jaxlib_version()} lacks {missing}; the CPU LAPACK deadlock guard "
+            "is not installed (benchmarks/NOTES.md entry 7)",
+            stacklevel=2,
+        )
+        return False
     cholesky = _either(
         linalg._cholesky_cpu_lowering,
         linalg._cholesky_lowering,
