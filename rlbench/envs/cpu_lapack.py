@@ -82,8 +82,13 @@ def install() -> bool:
     from jax._src.interpreters import mlir
     from jax._src.lax import linalg
 
-    names = ("_cholesky_cpu_lowering", "_cholesky_lowering", "_triangular_solve_cpu_lower")
-    missing = [n for n in (*names, "_triangular_solve_lowering") if not hasattr(linalg, n)]
+    rules = (
+        "_cholesky_cpu_lowering",
+        "_cholesky_lowering",
+        "_triangular_solve_cpu_lower",
+        "_triangular_solve_lowering",
+    )
+    missing = [name for name in rules if not hasattr(linalg, name)]
     if missing:  # a jaxlib this guard was not written against: leave JAX as it is, say so
         warnings.warn(
             f"rlbench: jaxlib {_jaxlib_version()} lacks {missing}; the CPU LAPACK deadlock guard "
