@@ -57,6 +57,7 @@ def curves(runs: list[dict], out_dir: str) -> list[str]:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import EngFormatter
 
     by_env = defaultdict(list)
     for r in runs:
@@ -78,6 +79,8 @@ def curves(runs: list[dict], out_dir: str) -> list[str]:
             ax.set_xlabel(xl)
             ax.set_ylabel("episode return")
             ax.grid(alpha=0.3)
+        # 100k, 1M: plain integers run into each other past 100,000 steps
+        axes[1].xaxis.set_major_formatter(EngFormatter(sep=""))
         axes[0].legend()
         fig.suptitle(f"{env}: mean ± std over seeds, thin lines are seeds")
         fig.tight_layout()
