@@ -8,7 +8,7 @@ export PYTHONPATH=$PWD:/tmp/site PYTHONUNBUFFERED=1 JAX_DEFAULT_MATMUL_PRECISION
 export MUJOCO_GL=glfw  # nothing renders on the GPU host; videos are rendered on a CPU
 # fail in seconds, not after a run's compile, when a carried wheel is missing (distrax needs
 # tensorflow-probability; SAC imports it lazily, so a missing one once surfaced mid-run)
-python3 -c "import distrax, brax, hydra, gymnasium, mediapy, mujoco.mjx" || exit 1
+python3 -c "import distrax, brax, hydra, gymnasium, mujoco.mjx" || exit 1
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv
 # the commit of the tree that was sent (written here by `git rev-parse HEAD > .revision` and
 # carried): the device's copy of .git can lag it
