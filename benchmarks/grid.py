@@ -7,7 +7,8 @@ The collected JSON holds every summary with the exact command and the device.
   python benchmarks/grid.py --small                       # CPU check (two probe-task runs)
   python benchmarks/grid.py --runs benchmarks/runs_ppo.txt --out benchmarks/results/ppo_h100.json
 
-A runs file has one run a line: ``<label> <budget seconds> <hydra overrides...>``.
+A runs file has one run a line: ``<label> <budget seconds> <hydra overrides...>``. Run again
+with the same ``--work``, it keeps the runs that completed and resumes those a budget stopped.
 """
 
 from __future__ import annotations
@@ -42,11 +43,30 @@ def read_runs(path: str):
     return runs
 
 
+def earlier_summary(run_dir: str) -> dict | None:
+    """The summary an earlier grid call left in ``run_dir`` (None if it left none)."""
+    path = os.path.join(run_dir, "summary.json")
+    return json.load(open(path)) if os.path.exists(path) else None
+
+
 def start_run(label: str, overrides: list[str], out_dir: str, env: dict | None = None) -> dict:
-    """Start ``python -m rlbench.run`` for one run in its own process; returns its handle."""
+    """Start ``python -m rlbench.run`` for one run in its own process; returns its handle.
+
+    A run an earlier call stopped at its budget (summary says incomplete, checkpoint present) is
+    resumed from its checkpoint instead, its log appended to: a runs file can span several calls
+    on the same machine."""
     run_dir = os.path.join(out_dir, label)
-    cmd = [sys.executable, "-m", "rlbench.run", *overrides, f"hydra.run.dir={run_dir}"]
-    log = open(os.path.join(out_dir, f"{label}.log"), "w")
+    before = earlier_summary(run_dir)
+    resume = (
+        before is not None
+        and not before.get("complete")
+        and os.path.isdir(os.path.join(run_dir, "checkpoint"))
+    )
+    if resume:
+        cmd = [sys.executable, "-m", "rlbench.run", f"resume={run_dir}"]
+    else:
+        cmd = [sys.executable, "-m", "rlbench.run", *overrides, f"hydra.run.dir={run_dir}"]
+    log = open(os.path.join(out_dir, f"{label}.log"), "a" if resume else "w")
     proc = subprocess.Popen(
         cmd, stdout=log, stderr=subprocess.STDOUT, env={**os.environ, **(env or {})}
     )
@@ -57,6 +77,7 @@ def start_run(label: str, overrides: list[str], out_dir: str, env: dict | None =
         "proc": proc,
         "log": log,
         "t0": time.perf_counter(),
+        "resumed": resume,
     }
 
 
@@ -81,6 +102,7 @@ def finish_run(handle: dict, budget: float) -> dict:
         "label": handle["label"],
         "command": "python -m rlbench.run " + " ".join(handle["overrides"]),
         "returncode": proc.returncode,
+        "resumed": handle["resumed"],
         "budget_seconds": budget,
         "process_wall_seconds": wall,
         "summary": summary,
@@ -143,7 +165,24 @@ def main(argv=None):
     if args.max_budget is not None:
         runs = [(label, min(budget, args.max_budget), ov) for label, budget, ov in runs]
     os.makedirs(args.work, exist_ok=True)
-    results = (run_concurrently if args.concurrent else run_sequentially)(runs, args.work)
+    done = {}  # runs an earlier call on this machine finished: kept, not run again
+    for label, _, overrides in runs:
+        s = earlier_summary(os.path.join(args.work, label))
+        if s is not None and s.get("complete"):
+            print(f"[grid] {label}: complete in an earlier call, kept", flush=True)
+            done[label] = {
+                "label": label,
+                "command": "python -m rlbench.run " + " ".join(overrides),
+                "returncode": 0,
+                "earlier_call": True,
+                "summary": s,
+            }
+    todo = [r for r in runs if r[0] not in done]
+    ran = (
+        (run_concurrently if args.concurrent else run_sequentially)(todo, args.work) if todo else []
+    )
+    by_label = {**done, **{r["label"]: r for r in ran}}
+    results = [by_label[label] for label, _, _ in runs]
     record = {**environment_record(sys.argv), "concurrent": args.concurrent, "runs": results}
     out = args.out or os.path.join(args.work, "grid.json")
     with open(out, "w") as f:

@@ -71,6 +71,25 @@ def test_grid_small(tmp_path, concurrent):
         assert r["budget_seconds"] == (290 if concurrent else 300)
 
 
+def test_grid_second_call_keeps_and_resumes(tmp_path):
+    """A second grid call on the same work directory keeps a complete run and resumes one that an
+    earlier call's budget stopped (its summary says incomplete and its checkpoint is there)."""
+    work, grid = tmp_path / "w", os.path.join(ROOT, "benchmarks", "grid.py")
+    _run([grid, "--small", "--work", str(work), "--out", str(tmp_path / "a.json")], tmp_path)
+    # make probe_sac look like a run its budget cut off: incomplete summary, checkpoint kept
+    summary_path = work / "probe_sac" / "summary.json"
+    summary = json.loads(summary_path.read_text())
+    summary["complete"] = False
+    summary_path.write_text(json.dumps(summary))
+    assert (work / "probe_sac" / "checkpoint").is_dir()
+    _run([grid, "--small", "--work", str(work), "--out", str(tmp_path / "b.json")], tmp_path)
+    ppo, sac = json.loads((tmp_path / "b.json").read_text())["runs"]
+    assert ppo["earlier_call"] and ppo["summary"]["complete"] and "proc" not in ppo
+    assert sac["resumed"] and sac["returncode"] == 0 and sac["summary"]["complete"]
+    log = (work / "probe_sac.log").read_text()
+    assert "resumed at iteration" in log and log.count("final return") == 2  # appended
+
+
 def test_seeds_small(tmp_path):
     path = tmp_path / "seeds.json"
     out = _run(
