@@ -96,14 +96,13 @@ def install() -> bool:
             stacklevel=2,
         )
         return False
+    chol_cpu, chol_generic, solve_cpu, solve_generic = (getattr(linalg, name) for name in rules)
     cholesky = _either(
-        linalg._cholesky_cpu_lowering,
-        linalg._cholesky_lowering,
-        lambda ctx, **_: cholesky_flops(ctx.avals_in[0].shape),
+        chol_cpu, chol_generic, lambda ctx, **_: cholesky_flops(ctx.avals_in[0].shape)
     )
     solve = _either(
-        linalg._triangular_solve_cpu_lower,
-        linalg._triangular_solve_lowering,
+        solve_cpu,
+        solve_generic,
         lambda ctx, left_side, **_: triangular_solve_flops(ctx.avals_in[1].shape, left_side),
     )
     mlir.register_lowering(linalg.cholesky_p, cholesky, platform="cpu")
