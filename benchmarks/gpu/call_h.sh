@@ -2,9 +2,14 @@
 # choose the tuned SAC presets. More compute than one call: run it again on the same warm machine
 # and grid.py keeps the finished runs and resumes the others from their checkpoints.
 #   DEADLINE=580 bash benchmarks/gpu/call_h.sh
+# RUNS=FILE runs another runs file the same way; call I is the study's SAC preset at 64
+# environments per seed: RUNS=benchmarks/runs_gpu_i.txt DEADLINE=580 bash benchmarks/gpu/call_h.sh
 . benchmarks/gpu/setup.sh
-python3 benchmarks/grid.py --concurrent --runs benchmarks/runs_gpu_h.txt --work /tmp/grid_h \
-  --max-budget $(($(left) - 60)) --out $OUT/grid_h.json
-tail -n 3 /tmp/grid_h/*.log
-tar czf $OUT/runs_h.tgz -C /tmp/grid_h --exclude=checkpoint --exclude=tb .
+RUNS=${RUNS:-benchmarks/runs_gpu_h.txt}
+WORK=/tmp/grid_$(basename $RUNS .txt)
+NAME=$(basename $RUNS .txt | sed 's/^runs_gpu_//')
+python3 benchmarks/grid.py --concurrent --runs $RUNS --work $WORK \
+  --max-budget $(($(left) - 60)) --out $OUT/grid_$NAME.json
+tail -n 3 $WORK/*.log
+tar czf $OUT/runs_$NAME.tgz -C $WORK --exclude=checkpoint --exclude=tb .
 python3 benchmarks/tables.py $OUT/*.json
