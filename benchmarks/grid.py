@@ -25,6 +25,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.common import environment_record, print_table  # noqa: E402
+from rlbench.results import read_summary  # noqa: E402
 
 SMALL_RUNS = [  # the probe task, so that CI checks the driver in seconds
     ("probe_ppo", 300, ["algo=ppo", "env=pointmass", "seeds=2", "total_steps=4096"]),
@@ -43,10 +44,14 @@ def read_runs(path: str):
     return runs
 
 
-def earlier_summary(run_dir: str) -> dict | None:
-    """The summary an earlier grid call left in ``run_dir`` (None if it left none)."""
-    path = os.path.join(run_dir, "summary.json")
-    return json.load(open(path)) if os.path.exists(path) else None
+def summary_in(run_dir: str) -> dict | None:
+    """The summary a run left in ``run_dir`` (None if it left none)."""
+    return read_summary(run_dir) if os.path.exists(os.path.join(run_dir, "summary.json")) else None
+
+
+def run_command(overrides: list[str]) -> str:
+    """The command a runs-file line stands for, as the record names it."""
+    return "python -m rlbench.run " + " ".join(overrides)
 
 
 def start_run(label: str, overrides: list[str], out_dir: str, env: dict | None = None) -> dict:
@@ -56,7 +61,7 @@ def start_run(label: str, overrides: list[str], out_dir: str, env: dict | None =
     resumed from its checkpoint instead, its log appended to: a runs file can span several calls
     on the same machine."""
     run_dir = os.path.join(out_dir, label)
-    before = earlier_summary(run_dir)
+    before = summary_in(run_dir)
     resume = (
         before is not None
         and not before.get("complete")
@@ -96,16 +101,14 @@ def finish_run(handle: dict, budget: float) -> dict:
             proc.wait()
     handle["log"].close()
     wall = time.perf_counter() - handle["t0"]
-    summary_path = os.path.join(handle["run_dir"], "summary.json")
-    summary = json.load(open(summary_path)) if os.path.exists(summary_path) else None
     return {
         "label": handle["label"],
-        "command": "python -m rlbench.run " + " ".join(handle["overrides"]),
+        "command": run_command(handle["overrides"]),
         "returncode": proc.returncode,
         "resumed": handle["resumed"],
         "budget_seconds": budget,
         "process_wall_seconds": wall,
-        "summary": summary,
+        "summary": summary_in(handle["run_dir"]),
     }
 
 
@@ -167,12 +170,12 @@ def main(argv=None):
     os.makedirs(args.work, exist_ok=True)
     done = {}  # runs an earlier call on this machine finished: kept, not run again
     for label, _, overrides in runs:
-        s = earlier_summary(os.path.join(args.work, label))
+        s = summary_in(os.path.join(args.work, label))
         if s is not None and s.get("complete"):
             print(f"[grid] {label}: complete in an earlier call, kept", flush=True)
             done[label] = {
                 "label": label,
-                "command": "python -m rlbench.run " + " ".join(overrides),
+                "command": run_command(overrides),
                 "returncode": 0,
                 "earlier_call": True,
                 "summary": s,

@@ -6,8 +6,9 @@
 # environments per seed: RUNS=benchmarks/runs_gpu_i.txt DEADLINE=580 bash benchmarks/gpu/call_h.sh
 . benchmarks/gpu/setup.sh
 RUNS=${RUNS:-benchmarks/runs_gpu_h.txt}
-WORK=/tmp/grid_$(basename $RUNS .txt)
-NAME=$(basename $RUNS .txt | sed 's/^runs_gpu_//')
+BASE=$(basename $RUNS .txt)  # runs_gpu_h
+WORK=/tmp/grid_$BASE
+NAME=${BASE#runs_gpu_}
 python3 benchmarks/grid.py --concurrent --runs $RUNS --work $WORK \
   --max-budget $(($(left) - 60)) --out $OUT/grid_$NAME.json
 tail -n 3 $WORK/*.log
