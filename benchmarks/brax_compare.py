@@ -255,6 +255,9 @@ def main(argv=None):
     p.add_argument("--steps", type=int, default=5_000_000, help="env steps per trainer")
     p.add_argument("--evals", type=int, default=5, help="Brax progress points (num_evals)")
     p.add_argument("--episode-length", type=int, default=1000)
+    p.add_argument(
+        "--overrides", default="", help="hydra overrides added to every preset, space-separated"
+    )
     p.add_argument("--out", default=None)
     args = p.parse_args(argv)
     suffix = "_small" if args.small else ""
@@ -268,7 +271,11 @@ def main(argv=None):
     rows = []
     for algo in args.algos.split(","):
         overrides = PRESETS[algo + suffix]
-        overrides = [*overrides, f"env.episode_length={args.episode_length}"]
+        overrides = [
+            *overrides,
+            *args.overrides.split(),
+            f"env.episode_length={args.episode_length}",
+        ]
         mine, run_cfg, cfg, env = run_rlbench(algo, overrides, args.steps, args.evals - 1)
         theirs = run_brax(algo, cfg, env.env, args.episode_length, args.steps, args.evals)
         row = {

@@ -259,15 +259,16 @@ def ppo_inputs(cfg, env, state):
     return traj, batch
 
 
-def build_programs(label: str, seeds: int, reps: dict):
-    """[(phase, calls per step, compiled, args maker)] for one preset."""
+def build_programs(label: str, seeds: int, reps: dict, extra: tuple[str, ...] = ()):
+    """[(phase, calls per step, compiled, args maker)] for one preset; `extra`: hydra overrides
+    applied after the preset's (``--overrides``)."""
     import jax
     import jax.numpy as jnp
 
     from rlbench.algos import module_for
     from rlbench.parallel import over_seeds, seed_keys
 
-    run_cfg, cfg = compose([*PRESETS[label], f"seeds={seeds}"])
+    run_cfg, cfg = compose([*PRESETS[label], *extra, f"seeds={seeds}"])
     env = make_env(run_cfg)
     mod = module_for(run_cfg.algo)
     keys = seed_keys(0, seeds)
@@ -306,10 +307,10 @@ def build_programs(label: str, seeds: int, reps: dict):
     return algo, cfg, programs
 
 
-def measure(label, seeds, reps, repeats, workers) -> list[dict]:
+def measure(label, seeds, reps, repeats, workers, extra=()) -> list[dict]:
     import jax
 
-    algo, cfg, programs = build_programs(label, seeds, reps)
+    algo, cfg, programs = build_programs(label, seeds, reps, extra)
     t0 = time.perf_counter()
 
     def compile_one(p):
@@ -393,6 +394,9 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--compile-workers", type=int, default=4)
     p.add_argument(
+        "--overrides", default="", help="hydra overrides added to every preset, space-separated"
+    )
+    p.add_argument(
         "--out", default=None, help="JSON path (default benchmarks/results/profile.json)"
     )
     args = p.parse_args(argv)
@@ -405,7 +409,13 @@ def main(argv=None):
             p.error(f"--presets: {label!r} is not one of {sorted(PRESETS)}")
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "profile.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    header = {**environment_record(sys.argv), "seeds": args.seeds, "presets": {}}
+    extra = tuple(args.overrides.split())
+    header = {
+        **environment_record(sys.argv),
+        "seeds": args.seeds,
+        "overrides": list(extra),
+        "presets": {},
+    }
     reps = {
         "default": args.reps,
         "whole": args.whole_reps,
@@ -416,7 +426,7 @@ def main(argv=None):
     rows = []
     for label in labels:
         header["presets"][label] = PRESETS[label]
-        rows += measure(label, args.seeds, reps, args.repeats, args.compile_workers)
+        rows += measure(label, args.seeds, reps, args.repeats, args.compile_workers, extra)
         with open(out, "w") as f:
             json.dump({**header, "results": rows}, f, indent=2)
     print_table(rows, ["preset", "phase", "ms_per_step", "share_of_step", "compile_s"])

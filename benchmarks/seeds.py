@@ -83,14 +83,15 @@ PRESETS = {
 }
 
 
-def build(label: str, seeds: int, iterations: int):
-    """-> (compiled chunk, fresh-state maker, start iteration, env steps per seed, compile s, bytes)."""
+def build(label: str, seeds: int, iterations: int, extra: tuple[str, ...] = ()):
+    """-> (compiled chunk, fresh-state maker, env steps per seed, compile s, bytes). `extra`:
+    hydra overrides applied after the preset's (``--overrides``)."""
     import jax
 
     from rlbench.algos import module_for
     from rlbench.parallel import over_seeds, seed_keys
 
-    run_cfg, algo_cfg = compose([*PRESETS[label], f"seeds={seeds}", NO_EVAL])
+    run_cfg, algo_cfg = compose([*PRESETS[label], *extra, f"seeds={seeds}", NO_EVAL])
     env = make_env(run_cfg)
     mod = module_for(run_cfg.algo)
     start = algo_cfg.warmup_iterations if run_cfg.algo == "sac" else 0
@@ -113,6 +114,9 @@ def main(argv=None):
     p.add_argument("--iterations", type=int, default=2, help="timed iterations per program")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--compile-workers", type=int, default=4)
+    p.add_argument(
+        "--overrides", default="", help="hydra overrides added to every preset, space-separated"
+    )
     p.add_argument("--out", default=None, help="JSON path (default benchmarks/results/seeds.json)")
     args = p.parse_args(argv)
     if args.small:
@@ -124,15 +128,23 @@ def main(argv=None):
     seed_counts = [int(s) for s in args.seeds.split(",")]
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "seeds.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    header = {**environment_record(sys.argv), "iterations": args.iterations, "presets": {}}
+    extra = tuple(args.overrides.split())
+    header = {
+        **environment_record(sys.argv),
+        "iterations": args.iterations,
+        "overrides": list(extra),
+        "presets": {},
+    }
     rows = []
     for label in labels:
         header["presets"][label] = PRESETS[label]
-        cases = [(label, n, args.iterations) for n in seed_counts]
+        cases = [(label, n, args.iterations, extra) for n in seed_counts]
         with ThreadPoolExecutor(max(1, args.compile_workers)) as pool:
             built = list(pool.map(lambda c: build(*c), cases))
         one = None
-        for (_, n, _), (fn, make_args, steps, compile_s, nbytes) in zip(cases, built, strict=True):
+        for (_, n, _, _), (fn, make_args, steps, compile_s, nbytes) in zip(
+            cases, built, strict=True
+        ):
             times = timed(fn, make_args, args.repeats)
             run_s = statistics.median(times)
             one = run_s if n == 1 else one
