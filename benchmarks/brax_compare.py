@@ -277,7 +277,16 @@ def main(argv=None):
             f"env.episode_length={args.episode_length}",
         ]
         mine, run_cfg, cfg, env = run_rlbench(algo, overrides, args.steps, args.evals - 1)
+        print(f"[{algo}] rlbench: {mine['total_s']:.1f} s, return {mine['final_eval_return']:.1f}")
+        with open(out, "w") as f:  # rlbench's half, kept if Brax's trainer does not finish
+            json.dump(
+                {**header, "results": rows, "partial": {"algo": algo, "rlbench": mine}},
+                f,
+                indent=2,
+                default=float,
+            )
         theirs = run_brax(algo, cfg, env.env, args.episode_length, args.steps, args.evals)
+        print(f"[{algo}] brax: {theirs['total_s']:.1f} s, return {theirs['final_eval_return']:.1f}")
         row = {
             "algo": algo,
             "env": run_cfg.env.name,
