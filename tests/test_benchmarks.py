@@ -92,10 +92,11 @@ def test_grid_second_call_keeps_and_resumes(tmp_path):
 
 def test_seeds_small(tmp_path):
     path = tmp_path / "seeds.json"
-    out = _run(
-        [os.path.join(ROOT, "benchmarks", "seeds.py"), "--small", "--out", str(path)], tmp_path
-    )
-    rows = json.loads(path.read_text())["results"]
+    script = os.path.join(ROOT, "benchmarks", "seeds.py")
+    out = _run([script, "--small", "--overrides", "algo.num_envs=2", "--out", str(path)], tmp_path)
+    record = json.loads(path.read_text())
+    assert record["overrides"] == ["algo.num_envs=2"]
+    rows = record["results"]
     assert [(r["preset"], r["seeds"]) for r in rows] == [
         ("ppo_small", 1),
         ("ppo_small", 2),
@@ -105,6 +106,9 @@ def test_seeds_small(tmp_path):
     for r in rows:
         assert r["run_s"] > 0 and r["compile_s"] > 0 and r["program_bytes"] > 0
         assert abs(r["speedup_vs_sequential"] - r["seeds"] / r["cost_vs_1_seed"]) < 1e-9
+        if r["preset"] == "ppo_small":  # the override reached the program: 2 envs x 32 steps
+            steps_per_seed = r["env_steps_per_s"] * r["run_s"] / r["seeds"]
+            assert abs(steps_per_seed - 2 * 32) < 1e-6
     # two seeds' program holds about twice one seed's state
     by = {(r["preset"], r["seeds"]): r["program_bytes"] for r in rows}
     assert 1.5 < by[("ppo_small", 2)] / by[("ppo_small", 1)] < 2.5
