@@ -14,6 +14,7 @@ with the same ``--work``, it keeps the runs that completed and resumes those a b
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import shlex
@@ -84,6 +85,27 @@ def start_run(label: str, overrides: list[str], out_dir: str, env: dict | None =
         "t0": time.perf_counter(),
         "resumed": resume,
     }
+
+
+def record_call(work: str, wall_seconds: float, labels: list[str]) -> list[dict]:
+    """Append this call's wall-clock (start of its first run to the end of its last) to
+    ``<work>/calls.json`` and return every call's record so far: a grid resumed over several calls
+    on one machine is timed as the sum of its calls, compiles repeated on resuming included."""
+    path = os.path.join(work, "calls.json")
+    calls = []
+    if os.path.exists(path):
+        with open(path) as f:
+            calls = json.load(f)
+    calls.append(
+        {
+            "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "wall_seconds": wall_seconds,
+            "ran": labels,
+        }
+    )
+    with open(path, "w") as f:
+        json.dump(calls, f, indent=2)
+    return calls
 
 
 def finish_run(handle: dict, budget: float) -> dict:
@@ -181,12 +203,21 @@ def main(argv=None):
                 "summary": s,
             }
     todo = [r for r in runs if r[0] not in done]
+    t0 = time.perf_counter()
     ran = (
         (run_concurrently if args.concurrent else run_sequentially)(todo, args.work) if todo else []
     )
+    calls = record_call(args.work, time.perf_counter() - t0, [r[0] for r in todo])
     by_label = {**done, **{r["label"]: r for r in ran}}
     results = [by_label[label] for label, _, _ in runs]
-    record = {**environment_record(sys.argv), "concurrent": args.concurrent, "runs": results}
+    record = {
+        **environment_record(sys.argv),
+        "concurrent": args.concurrent,
+        "wall_seconds": calls[-1]["wall_seconds"],
+        "wall_seconds_all_calls": sum(c["wall_seconds"] for c in calls),
+        "calls": calls,
+        "runs": results,
+    }
     out = args.out or os.path.join(args.work, "grid.json")
     with open(out, "w") as f:
         json.dump(record, f, indent=2)

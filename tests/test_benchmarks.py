@@ -88,6 +88,11 @@ def test_grid_second_call_keeps_and_resumes(tmp_path):
     assert sac["resumed"] and sac["returncode"] == 0 and sac["summary"]["complete"]
     log = (work / "probe_sac.log").read_text()
     assert "resumed at iteration" in log and log.count("final return") == 2  # appended
+    # the grid's wall-clock over both calls: the first ran both runs, the second only probe_sac
+    first, second = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
+    assert [c["ran"] for c in second["calls"]] == [["probe_ppo", "probe_sac"], ["probe_sac"]]
+    assert second["wall_seconds"] > 0 and first["wall_seconds"] > 0
+    assert second["wall_seconds_all_calls"] == first["wall_seconds"] + second["wall_seconds"]
 
 
 def test_seeds_small(tmp_path):
