@@ -35,7 +35,12 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from benchmarks.common import compose, environment_record, print_table  # noqa: E402
+from benchmarks.common import (  # noqa: E402
+    add_overrides_argument,
+    compose,
+    environment_record,
+    print_table,
+)
 
 
 def install_shim() -> bool:
@@ -255,9 +260,7 @@ def main(argv=None):
     p.add_argument("--steps", type=int, default=5_000_000, help="env steps per trainer")
     p.add_argument("--evals", type=int, default=5, help="Brax progress points (num_evals)")
     p.add_argument("--episode-length", type=int, default=1000)
-    p.add_argument(
-        "--overrides", default="", help="hydra overrides added to every preset, space-separated"
-    )
+    add_overrides_argument(p)
     p.add_argument("--out", default=None)
     args = p.parse_args(argv)
     suffix = "_small" if args.small else ""
@@ -273,7 +276,7 @@ def main(argv=None):
         overrides = PRESETS[algo + suffix]
         overrides = [
             *overrides,
-            *args.overrides.split(),
+            *args.overrides,
             f"env.episode_length={args.episode_length}",
         ]
         mine, run_cfg, cfg, env = run_rlbench(algo, overrides, args.steps, args.evals - 1)

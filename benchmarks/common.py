@@ -64,6 +64,16 @@ def compose(overrides: list[str]):
     return build_configs(d)
 
 
+def add_overrides_argument(parser) -> None:
+    """``--overrides "a=1 b=2"``: hydra overrides applied after every preset's own (a list)."""
+    parser.add_argument(
+        "--overrides",
+        default="",
+        type=str.split,
+        help="hydra overrides added to every preset, space-separated",
+    )
+
+
 def make_env(run_cfg):
     from rlbench import envs
 

@@ -33,7 +33,13 @@ from functools import partial
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from benchmarks.common import compose, environment_record, make_env, print_table  # noqa: E402
+from benchmarks.common import (  # noqa: E402
+    add_overrides_argument,
+    compose,
+    environment_record,
+    make_env,
+    print_table,
+)
 from benchmarks.seeds import PRESETS  # noqa: E402
 
 
@@ -393,9 +399,7 @@ def main(argv=None):
     p.add_argument("--whole-reps", type=int, default=10, help="repetitions of the whole step")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--compile-workers", type=int, default=4)
-    p.add_argument(
-        "--overrides", default="", help="hydra overrides added to every preset, space-separated"
-    )
+    add_overrides_argument(p)
     p.add_argument(
         "--out", default=None, help="JSON path (default benchmarks/results/profile.json)"
     )
@@ -409,7 +413,7 @@ def main(argv=None):
             p.error(f"--presets: {label!r} is not one of {sorted(PRESETS)}")
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "profile.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    extra = tuple(args.overrides.split())
+    extra = tuple(args.overrides)
     header = {
         **environment_record(sys.argv),
         "seeds": args.seeds,

@@ -24,6 +24,7 @@ from concurrent.futures import ThreadPoolExecutor
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.common import (  # noqa: E402
+    add_overrides_argument,
     compose,
     environment_record,
     make_env,
@@ -114,9 +115,7 @@ def main(argv=None):
     p.add_argument("--iterations", type=int, default=2, help="timed iterations per program")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--compile-workers", type=int, default=4)
-    p.add_argument(
-        "--overrides", default="", help="hydra overrides added to every preset, space-separated"
-    )
+    add_overrides_argument(p)
     p.add_argument("--out", default=None, help="JSON path (default benchmarks/results/seeds.json)")
     args = p.parse_args(argv)
     if args.small:
@@ -128,7 +127,7 @@ def main(argv=None):
     seed_counts = [int(s) for s in args.seeds.split(",")]
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "seeds.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    extra = tuple(args.overrides.split())
+    extra = tuple(args.overrides)
     header = {
         **environment_record(sys.argv),
         "iterations": args.iterations,
