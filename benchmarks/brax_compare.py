@@ -272,22 +272,20 @@ def main(argv=None):
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     header = {**environment_record(sys.argv), "device_put_replicated_shim": shim}
     rows = []
+
+    def write(**extra):
+        with open(out, "w") as f:
+            json.dump({**header, "results": rows, **extra}, f, indent=2, default=float)
+
     for algo in args.algos.split(","):
-        overrides = PRESETS[algo + suffix]
         overrides = [
-            *overrides,
+            *PRESETS[algo + suffix],
             *args.overrides,
             f"env.episode_length={args.episode_length}",
         ]
         mine, run_cfg, cfg, env = run_rlbench(algo, overrides, args.steps, args.evals - 1)
         print(f"[{algo}] rlbench: {mine['total_s']:.1f} s, return {mine['final_eval_return']:.1f}")
-        with open(out, "w") as f:  # rlbench's half, kept if Brax's trainer does not finish
-            json.dump(
-                {**header, "results": rows, "partial": {"algo": algo, "rlbench": mine}},
-                f,
-                indent=2,
-                default=float,
-            )
+        write(partial={"algo": algo, "rlbench": mine})  # kept if Brax's trainer does not finish
         theirs = run_brax(algo, cfg, env.env, args.episode_length, args.steps, args.evals)
         print(f"[{algo}] brax: {theirs['total_s']:.1f} s, return {theirs['final_eval_return']:.1f}")
         row = {
@@ -311,8 +309,7 @@ def main(argv=None):
             "overrides": overrides,
         }
         rows.append(row)
-        with open(out, "w") as f:
-            json.dump({**header, "results": rows}, f, indent=2, default=float)
+        write()
     print("steady_ratio = rlbench wall-clock / Brax wall-clock for the same steps after compiling")
     print_table(rows, TABLE_COLUMNS)
     return {**header, "results": rows}

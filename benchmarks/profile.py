@@ -265,7 +265,7 @@ def ppo_inputs(cfg, env, state):
     return traj, batch
 
 
-def build_programs(label: str, seeds: int, reps: dict, extra: tuple[str, ...] = ()):
+def build_programs(label: str, seeds: int, reps: dict, extra: list[str] = ()):
     """[(phase, calls per step, compiled, args maker)] for one preset; `extra`: hydra overrides
     applied after the preset's (``--overrides``)."""
     import jax
@@ -413,11 +413,10 @@ def main(argv=None):
             p.error(f"--presets: {label!r} is not one of {sorted(PRESETS)}")
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "profile.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    extra = tuple(args.overrides)
     header = {
         **environment_record(sys.argv),
         "seeds": args.seeds,
-        "overrides": list(extra),
+        "overrides": args.overrides,
         "presets": {},
     }
     reps = {
@@ -430,7 +429,7 @@ def main(argv=None):
     rows = []
     for label in labels:
         header["presets"][label] = PRESETS[label]
-        rows += measure(label, args.seeds, reps, args.repeats, args.compile_workers, extra)
+        rows += measure(label, args.seeds, reps, args.repeats, args.compile_workers, args.overrides)
         with open(out, "w") as f:
             json.dump({**header, "results": rows}, f, indent=2)
     print_table(rows, ["preset", "phase", "ms_per_step", "share_of_step", "compile_s"])

@@ -20,6 +20,7 @@ import statistics
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from functools import partial
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -84,7 +85,7 @@ PRESETS = {
 }
 
 
-def build(label: str, seeds: int, iterations: int, extra: tuple[str, ...] = ()):
+def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
     """-> (compiled chunk, fresh-state maker, env steps per seed, compile s, bytes). `extra`:
     hydra overrides applied after the preset's (``--overrides``)."""
     import jax
@@ -127,23 +128,20 @@ def main(argv=None):
     seed_counts = [int(s) for s in args.seeds.split(",")]
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "seeds.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
-    extra = tuple(args.overrides)
     header = {
         **environment_record(sys.argv),
         "iterations": args.iterations,
-        "overrides": list(extra),
+        "overrides": args.overrides,
         "presets": {},
     }
     rows = []
     for label in labels:
         header["presets"][label] = PRESETS[label]
-        cases = [(label, n, args.iterations, extra) for n in seed_counts]
         with ThreadPoolExecutor(max(1, args.compile_workers)) as pool:
-            built = list(pool.map(lambda c: build(*c), cases))
+            one_preset = partial(build, label, iterations=args.iterations, extra=args.overrides)
+            built = list(pool.map(one_preset, seed_counts))
         one = None
-        for (_, n, _, _), (fn, make_args, steps, compile_s, nbytes) in zip(
-            cases, built, strict=True
-        ):
+        for n, (fn, make_args, steps, compile_s, nbytes) in zip(seed_counts, built, strict=True):
             times = timed(fn, make_args, args.repeats)
             run_s = statistics.median(times)
             one = run_s if n == 1 else one
