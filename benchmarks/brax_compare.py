@@ -163,9 +163,20 @@ def run_brax(algo: str, cfg, env, episode_length: int, steps: int, num_evals: in
         "steady_env_steps": steady_steps,
         "steady_env_steps_per_s": steady_steps / steady if steady else None,
         "final_eval_return": stamps[-1][2],
+        "env_steps": stamps[-1][1],
         "eval_curve": [(s, r) for _, s, r in stamps],
         "kwargs": {k: v for k, v in kwargs.items() if k != "network_factory"},
     }
+
+
+def chunk_length(iterations: int, chunks: int) -> int:
+    """Iterations per compiled chunk: a divisor of ``iterations`` (so every iteration runs in
+    one compiled program) giving the chunk count nearest ``chunks``, at least two chunks where
+    there are two iterations (the first chunk includes compiling; the steady span is the rest)."""
+    divisors = [d for d in range(1, iterations + 1) if iterations % d == 0]
+    if iterations > 1:
+        divisors = [d for d in divisors if iterations // d >= 2]
+    return min(divisors, key=lambda d: (abs(iterations / d - chunks), d))
 
 
 def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dict:
@@ -181,7 +192,7 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
     env = make_env(run_cfg)
     mod = module_for(run_cfg.algo)
     iters = cfg.num_iterations
-    per_chunk = max(1, iters // chunks)
+    per_chunk = chunk_length(iters, chunks)
     t0 = time.perf_counter()
     state = jax.jit(over_seeds(lambda k: mod.init(cfg, env, k)))(seed_keys(0, 1))
     fn = jax.jit(over_seeds(mod.make_chunk(cfg, env, per_chunk)), donate_argnums=0)
@@ -216,9 +227,11 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
 TABLE_COLUMNS = [
     "algo",
     "env_steps",
+    "brax_env_steps",
     "rlbench_total_s",
     "brax_total_s",
     "total_ratio",
+    "total_ratio_per_step",
     "steady_ratio",
     "rlbench_return",
     "brax_return",
@@ -286,15 +299,19 @@ def main(argv=None):
         mine, run_cfg, cfg, env = run_rlbench(algo, overrides, args.steps, args.evals - 1)
         print(f"[{algo}] rlbench: {mine['total_s']:.1f} s, return {mine['final_eval_return']:.1f}")
         write(partial={"algo": algo, "rlbench": mine})  # kept if Brax's trainer does not finish
-        theirs = run_brax(algo, cfg, env.env, args.episode_length, args.steps, args.evals)
+        # Brax is asked for the steps rlbench made (whole iterations), not the steps asked for
+        theirs = run_brax(algo, cfg, env.env, args.episode_length, mine["env_steps"], args.evals)
         print(f"[{algo}] brax: {theirs['total_s']:.1f} s, return {theirs['final_eval_return']:.1f}")
         row = {
             "algo": algo,
             "env": run_cfg.env.name,
-            "env_steps": args.steps,
+            "env_steps": mine["env_steps"],
+            "brax_env_steps": theirs["env_steps"],
             "rlbench_total_s": mine["total_s"],
             "brax_total_s": theirs["total_s"],
             "total_ratio": mine["total_s"] / theirs["total_s"],
+            "total_ratio_per_step": (mine["total_s"] / mine["env_steps"])
+            / (theirs["total_s"] / theirs["env_steps"]),
             "rlbench_steady_sps": mine["steady_env_steps_per_s"],
             "brax_steady_sps": theirs["steady_env_steps_per_s"],
             "steady_ratio": (

@@ -1,6 +1,9 @@
 """PPO and SAC on the point-mass probe: seeds batch exactly, runs repeat exactly, and they learn."""
 
+from functools import partial
+
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
@@ -130,6 +133,43 @@ def test_one_diverging_seed_leaves_the_others_bit_identical():
         np.testing.assert_array_equal(
             np.asarray(clean[k])[[0, 2]], np.asarray(dirty[k])[[0, 2]], err_msg=k
         )
+
+
+def test_sac_warm_up_acts_uniformly_without_learning_then_follows_the_policy():
+    """Warm-up and learning share one environment step in the program (a traced switch), so
+    check the switch: warm-up stores uniform actions whatever the policy and updates nothing;
+    the first learning iteration acts with the policy and updates it."""
+    cfg, a = SAC_CFG, ENV.action_size
+    state = sac.init(cfg, ENV, jax.random.PRNGKey(3))
+
+    def saturated(x):  # a policy whose every action is tanh(5) ~ 0.9999
+        if x.shape == (2 * a,):
+            return jnp.concatenate([jnp.full(a, 5.0), jnp.full(a, -10.0)])
+        return jnp.zeros_like(x)
+
+    state = state.replace(actor_params=jax.tree.map(saturated, state.actor_params))
+    update = jax.jit(partial(sac.update, cfg, ENV))
+    n = cfg.env_steps_per_iter_per_env
+    warm, m = update(state, 0)
+    assert cfg.warmup_iterations >= 1 and np.isnan(m["critic_loss"])
+    for k in ("actor_params", "critic_params", "log_alpha"):
+        for before, after in zip(
+            jax.tree.leaves(getattr(state, k)), jax.tree.leaves(getattr(warm, k)), strict=True
+        ):
+            np.testing.assert_array_equal(before, after, err_msg=k)
+    acts = np.asarray(warm.buffer.data["action"][:n])
+    assert acts.min() < -0.9 and acts.max() > 0.9 and abs(acts.std() - 3**-0.5) < 0.05
+
+    learned, m = update(warm, cfg.warmup_iterations)
+    assert np.isfinite(m["critic_loss"])
+    assert not all(
+        np.array_equal(x, y)
+        for x, y in zip(
+            jax.tree.leaves(learned.actor_params), jax.tree.leaves(warm.actor_params), strict=True
+        )
+    )
+    first = np.asarray(learned.buffer.data["action"][n])
+    assert first.min() > 0.99
 
 
 def test_sac_memory_estimate_and_refusal(monkeypatch, tmp_path):

@@ -200,3 +200,18 @@ def test_runs_files_compose(runs_file):
         assert algo_cfg.num_iterations >= 1, (runs_file, label)
     labels = [label for label, _, _ in runs]
     assert labels and len(labels) == len(set(labels)), runs_file
+
+
+@pytest.mark.parametrize(
+    "iterations, chunks, expected",
+    [(15, 2, 5), (30, 4, 6), (7, 3, 1), (1, 4, 1), (12, 1, 6), (16, 4, 4)],
+)
+def test_brax_compare_chunks_cover_every_iteration(iterations, chunks, expected):
+    """rlbench's side of brax_compare runs every iteration (its steps then set Brax's), in chunks
+    of equal length, at least two where there are two iterations."""
+    from benchmarks.brax_compare import chunk_length
+
+    n = chunk_length(iterations, chunks)
+    assert n == expected
+    assert iterations % n == 0
+    assert iterations == 1 or iterations // n >= 2
