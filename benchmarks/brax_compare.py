@@ -15,12 +15,15 @@ cost, gradient clipping, observation normalisation, network widths and activatio
 buffer size, total env steps. What is not: each library's policy parameterisation (Brax uses a
 tanh-squashed Gaussian with a state-dependent std for PPO; rlbench a Gaussian with a learned
 state-independent log-std), time-limit handling (Brax masks truncated steps out of GAE; rlbench
-bootstraps from the last state's value) and evaluation schedule.
+bootstraps from the last state's value) and evaluation schedule. SAC's temperature is matched
+to Brax 0.14.2's (Adam at 3e-4 toward an entropy of -0.5 x the action dimension), which is not
+the tuned preset's (the networks' learning rate, minus the action dimension). rlbench runs whole
+iterations, and Brax is asked for the steps rlbench made; each side's steps are recorded.
 
 JAX 0.11 removed ``jax.device_put_replicated``, which Brax 0.14.2 calls; a shim with the same
 meaning is installed when it is missing, and the output says so.
 
-  python benchmarks/brax_compare.py --small     # ~5 min on 2 CPU cores (Brax's compiles); not in CI
+  python benchmarks/brax_compare.py --small     # ~8 min on 2 CPU cores (Brax's compiles); not in CI
 
   python benchmarks/brax_compare.py --algos ppo --steps 5000000 --out ...
 """
@@ -190,6 +193,11 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
     from benchmarks.common import make_env
 
     env = make_env(run_cfg)
+    if algo == "sac" and cfg.target_entropy != -0.5 * env.action_size:
+        raise SystemExit(
+            f"algo.target_entropy={cfg.target_entropy}: Brax's SAC aims at -0.5 x the action"
+            f" dimension, {-0.5 * env.action_size} for {run_cfg.env.name}; pass that override"
+        )
     mod = module_for(run_cfg.algo)
     iters = cfg.num_iterations
     per_chunk = chunk_length(iters, chunks)
@@ -239,7 +247,13 @@ TABLE_COLUMNS = [
 
 PRESETS = {
     "ppo": ["experiment=tuned_ppo_halfcheetah", "algo.eval_every=50"],
-    "sac": ["experiment=tuned_sac_halfcheetah"],
+    # Brax 0.14.2's SAC temperature (sac/losses.py, train.py): Adam at 3e-4 toward an entropy of
+    # -0.5 x the action dimension, HalfCheetah's 6 actions here
+    "sac": [
+        "experiment=tuned_sac_halfcheetah",
+        "algo.alpha_learning_rate=3e-4",
+        "algo.target_entropy=-3.0",
+    ],
     "ppo_small": [
         "algo=ppo",
         "env=halfcheetah",
@@ -262,6 +276,8 @@ PRESETS = {
         "algo.actor_hidden=[16,16]",
         "algo.critic_hidden=[16,16]",
         "algo.eval_every=1000000",
+        "algo.alpha_learning_rate=3e-4",
+        "algo.target_entropy=-3.0",
     ],
 }
 

@@ -148,7 +148,7 @@ def sac_phases(cfg, env) -> dict:
         lp = batch_of(state)["reward"] + acc * 0  # a [B] stand-in for log pi
         target = sac.target_entropy(cfg, a_size)
         g = jax.grad(sac.alpha_loss)(state.log_alpha, lp, target)
-        updates, opt = tx.update(g, state.alpha_opt, state.log_alpha)
+        updates, opt = sac.temperature_optimizer(cfg).update(g, state.alpha_opt, state.log_alpha)
         la = optax.apply_updates(state.log_alpha, updates)
         return state.replace(log_alpha=la, alpha_opt=opt), acc + la
 

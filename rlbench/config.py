@@ -180,7 +180,8 @@ class SACConfig:
     PREFIX = "algo"
     total_steps: int = 1_000_000  # environment steps per seed
     num_envs: int = 1  # parallel environments per seed (the study used 1)
-    learning_rate: float = 3e-4  # actor, critics and temperature
+    learning_rate: float = 3e-4  # actor, critics and (unless alpha_learning_rate) temperature
+    alpha_learning_rate: float = 0.0  # the temperature's own Adam step size; 0 = learning_rate
     gamma: float = 0.99
     tau: float = 0.005
     batch_size: int = 256
@@ -207,6 +208,12 @@ class SACConfig:
         _positive(self, "eval_episodes", "reward_scale")
         _unit(self, "gamma", "tau")
         require(self.warmup_steps >= 0, "algo.warmup_steps", ">= 0", self.warmup_steps)
+        require(
+            self.alpha_learning_rate >= 0,
+            "algo.alpha_learning_rate",
+            ">= 0 (0 = algo.learning_rate)",
+            self.alpha_learning_rate,
+        )
         require(
             self.max_grad_norm >= 0, "algo.max_grad_norm", ">= 0 (0 disables)", self.max_grad_norm
         )

@@ -1,7 +1,7 @@
 """The comparison report: ``python -m rlbench.report RUN_DIR... [--out DIR]``.
 
-Reads saved runs only. Writes ``report.md`` with PNG figures beside it: training curves over seeds
-(against episodes, env steps and wall-clock), a table per algorithm and environment (final return,
+Reads saved runs only. Writes ``report.md`` with PNG figures beside it: training and evaluation
+returns over seeds (against episodes, env steps and wall-clock), a table per algorithm and environment (final return,
 IQM with a 95% stratified-bootstrap interval, worst and best seed, cost), the probability that SAC
 beats PPO on each environment, the compute cost next to the study's, and gait labels from
 rollouts of each seed's final policy (where a run has a checkpoint and a MuJoCo task).
@@ -41,15 +41,29 @@ def load(run_dirs: list[str]) -> list[dict]:
 
 
 def _band(ax, x, y, label):
+    """Mean ± std over seeds of y [seeds, iterations] against x [iterations], and each seed thin.
+    Iterations without a value (no episode ended, no evaluation ran: NaN) are left out rather
+    than drawn as gaps, so sparse series (many environments per seed end their episodes together,
+    evaluations run every k-th iteration) are still lines."""
     import warnings
 
-    with warnings.catch_warnings():  # iterations in which no episode ended are NaN for all seeds
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    some = ~np.all(np.isnan(y), 0)
+    with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        mean, std = np.nanmean(y, 0), np.nanstd(y, 0)
-    (line,) = ax.plot(x, mean, label=label, lw=2)
-    ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+        mean, std = np.nanmean(y[:, some], 0), np.nanstd(y[:, some], 0)
+    (line,) = ax.plot(x[some], mean, label=label, lw=2, marker="." if some.sum() < 30 else None)
+    ax.fill_between(x[some], mean - std, mean + std, color=line.get_color(), alpha=0.2)
     for row in y:
-        ax.plot(x, row, color=line.get_color(), lw=0.5, alpha=0.5)
+        has = ~np.isnan(row)
+        ax.plot(x[has], row[has], color=line.get_color(), lw=0.5, alpha=0.5)
+
+
+# rows of the curves figure: metric, y label
+CURVES = (
+    ("return_mean", "training episode return"),
+    ("eval_return", "evaluation return (deterministic)"),
+)
 
 
 def curves(runs: list[dict], out_dir: str) -> list[str]:
@@ -64,24 +78,27 @@ def curves(runs: list[dict], out_dir: str) -> list[str]:
         by_env[r["summary"]["env"]].append(r)
     paths = []
     for env, rs in sorted(by_env.items()):
-        fig, axes = plt.subplots(1, 3, figsize=(15, 4))
-        for r in rs:
-            m = r["metrics"]
-            y = m["return_mean"]
-            label = f"{r['summary']['algo']} ({r['summary']['seeds']} seeds)"
-            _band(axes[0], np.nanmean(m["episodes"], 0), y, label)
-            _band(axes[1], m["env_steps"][0], y, label)
-            if "wall_seconds" in m:
-                _band(axes[2], m["wall_seconds"][0], y, label)
-        for ax, xl in zip(
-            axes, ["training episodes", "env steps per seed", "wall-clock s"], strict=True
-        ):
-            ax.set_xlabel(xl)
-            ax.set_ylabel("episode return")
-            ax.grid(alpha=0.3)
-        # 100k, 1M: plain integers run into each other past 100,000 steps
-        axes[1].xaxis.set_major_formatter(EngFormatter(sep=""))
-        axes[0].legend()
+        fig, grid = plt.subplots(len(CURVES), 3, figsize=(15, 4 * len(CURVES)), squeeze=False)
+        for axes, (key, ylabel) in zip(grid, CURVES, strict=True):
+            for r in rs:
+                m = r["metrics"]
+                if key not in m:
+                    continue
+                y = m[key]
+                label = f"{r['summary']['algo']} ({r['summary']['seeds']} seeds)"
+                _band(axes[0], np.nanmean(m["episodes"], 0), y, label)
+                _band(axes[1], m["env_steps"][0], y, label)
+                if "wall_seconds" in m:
+                    _band(axes[2], m["wall_seconds"][0], y, label)
+            for ax, xl in zip(
+                axes, ["training episodes", "env steps per seed", "wall-clock s"], strict=True
+            ):
+                ax.set_xlabel(xl)
+                ax.set_ylabel(ylabel)
+                ax.grid(alpha=0.3)
+            # 100k, 1M: plain integers run into each other past 100,000 steps
+            axes[1].xaxis.set_major_formatter(EngFormatter(sep=""))
+            axes[0].legend()
         fig.suptitle(f"{env}: mean ± std over seeds, thin lines are seeds")
         fig.tight_layout()
         path = os.path.join(out_dir, f"curves_{env}.png")

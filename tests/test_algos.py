@@ -136,9 +136,9 @@ def test_one_diverging_seed_leaves_the_others_bit_identical():
 
 
 def test_sac_warm_up_acts_uniformly_without_learning_then_follows_the_policy():
-    """Warm-up and learning share one environment step in the program (a traced switch), so
-    check the switch: warm-up stores uniform actions whatever the policy and updates nothing;
-    the first learning iteration acts with the policy and updates it."""
+    """Warm-up stores uniform random actions whatever the policy and updates nothing; the first
+    learning iteration acts with the policy and updates it (a policy saturated at +1 tells the
+    two apart)."""
     cfg, a = SAC_CFG, ENV.action_size
     state = sac.init(cfg, ENV, jax.random.PRNGKey(3))
 
@@ -170,6 +170,28 @@ def test_sac_warm_up_acts_uniformly_without_learning_then_follows_the_policy():
     )
     first = np.asarray(learned.buffer.data["action"][n])
     assert first.min() > 0.99
+
+
+@pytest.mark.parametrize("alpha_lr", [0.0, 1e-2])
+def test_sac_temperature_steps_at_its_own_learning_rate(alpha_lr):
+    """Adam's first step is learning_rate x sign(gradient) (m / sqrt(v) = +-1), so one update
+    moves log alpha by exactly the temperature's step size and no weight by more than the
+    networks' (1e-3 here); alpha_learning_rate 0 keeps the networks' for the temperature."""
+    from dataclasses import replace
+
+    cfg = replace(SAC_CFG, alpha_learning_rate=alpha_lr)
+    state = sac.init(cfg, ENV, jax.random.PRNGKey(5))
+    warm, _ = jax.jit(partial(sac.update, cfg, ENV))(state, 0)  # fills the buffer, no update
+    after, _ = jax.jit(partial(sac.gradient_update, cfg, ENV.action_size))(warm)
+    step = abs(float(after.log_alpha - warm.log_alpha))
+    np.testing.assert_allclose(step, alpha_lr or cfg.learning_rate, rtol=1e-3)
+    moved = max(
+        float(np.max(np.abs(x - y)))
+        for x, y in zip(
+            jax.tree.leaves(after.actor_params), jax.tree.leaves(warm.actor_params), strict=True
+        )
+    )
+    assert moved <= cfg.learning_rate * (1 + 1e-3)
 
 
 def test_sac_memory_estimate_and_refusal(monkeypatch, tmp_path):

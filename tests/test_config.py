@@ -84,6 +84,7 @@ BAD = [
     (["algo=sac", "algo.log_every=1001", "algo.num_envs=2"], "algo.log_every"),
     (["algo=sac", "+algo.rollout_steps=8"], "algo.rollout_steps"),
     (["algo=sac", "algo.updates_per_step=0"], "algo.updates_per_step"),
+    (["algo=sac", "algo.alpha_learning_rate=-1e-4"], "algo.alpha_learning_rate"),
     (["chunk_iterations=-1"], "chunk_iterations"),
 ]
 

@@ -44,6 +44,29 @@ def test_report_has_every_section(two_runs, tmp_path):
     assert img.std() > 0.01  # something was drawn
 
 
+def test_sparse_series_are_drawn_as_lines_through_their_values():
+    """With many environments per seed, episodes end together every few iterations, and
+    evaluations run every k-th one; the NaNs between must not hide the curve."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from rlbench.report import _band
+
+    y = np.full((2, 10), np.nan)
+    y[0, [3, 7]] = [1.0, 3.0]
+    y[1, [3, 8]] = [2.0, 5.0]
+    fig, ax = plt.subplots()
+    _band(ax, np.arange(10) * 100, y, "sac")
+    mean, seed0, seed1 = ax.lines
+    np.testing.assert_array_equal(mean.get_xdata(), [300, 700, 800])
+    np.testing.assert_allclose(mean.get_ydata(), [1.5, 3.0, 5.0])
+    np.testing.assert_array_equal(seed0.get_xdata(), [300, 700])
+    np.testing.assert_array_equal(seed1.get_ydata(), [2.0, 5.0])
+    plt.close(fig)
+
+
 def test_video_of_a_few_frames_on_cpu(tmp_path):
     import mediapy
 

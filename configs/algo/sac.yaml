@@ -3,6 +3,7 @@ name: sac
 total_steps: ${total_steps}
 num_envs: 1              # environments per seed (the study stepped one)
 learning_rate: 3.0e-4
+alpha_learning_rate: 0.0 # the temperature's own step size (Brax's SAC: 3e-4); 0 = learning_rate
 gamma: 0.99
 tau: 0.005
 batch_size: 256

@@ -49,11 +49,17 @@ def networks(cfg: SACConfig, action_size: int) -> tuple[TanhGaussianActor, TwinQ
     )
 
 
-def optimizer(cfg: SACConfig) -> optax.GradientTransformation:
-    adam = optax.adam(cfg.learning_rate)
+def optimizer(cfg: SACConfig, learning_rate: float = 0.0) -> optax.GradientTransformation:
+    """Adam at ``learning_rate`` (0: the config's), after global-norm clipping if enabled."""
+    adam = optax.adam(learning_rate or cfg.learning_rate)
     if cfg.max_grad_norm > 0:
         return optax.chain(optax.clip_by_global_norm(cfg.max_grad_norm), adam)
     return adam
+
+
+def temperature_optimizer(cfg: SACConfig) -> optax.GradientTransformation:
+    """The temperature's optimiser: the same as the networks' unless alpha_learning_rate is set."""
+    return optimizer(cfg, cfg.alpha_learning_rate)
 
 
 def target_entropy(cfg: SACConfig, action_size: int) -> float:
@@ -113,7 +119,7 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
         log_alpha=log_alpha,
         actor_opt=tx.init(actor_params),
         critic_opt=tx.init(critic_params),
-        alpha_opt=tx.init(log_alpha),
+        alpha_opt=temperature_optimizer(cfg).init(log_alpha),
         buffer=init_buffer(cfg.capacity_rows, example),
         env_state=env_state,
         key=key,
@@ -177,7 +183,7 @@ def gradient_update(cfg: SACConfig, action_size: int, state: SACState, _=None):
     t_loss = alpha_loss(log_alpha, log_prob, target_entropy(cfg, action_size))
     if cfg.autotune_alpha:
         t_grad = jax.grad(alpha_loss)(log_alpha, log_prob, target_entropy(cfg, action_size))
-        t_updates, alpha_opt = tx.update(t_grad, alpha_opt, log_alpha)
+        t_updates, alpha_opt = temperature_optimizer(cfg).update(t_grad, alpha_opt, log_alpha)
         log_alpha = optax.apply_updates(log_alpha, t_updates)
 
     state = state.replace(
