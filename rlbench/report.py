@@ -1,10 +1,11 @@
 """The comparison report: ``python -m rlbench.report RUN_DIR... [--out DIR]``.
 
 Reads saved runs only. Writes ``report.md`` with PNG figures beside it: training and evaluation
-returns over seeds (against episodes, env steps and wall-clock), a table per algorithm and environment (final return,
-IQM with a 95% stratified-bootstrap interval, worst and best seed, cost), the probability that SAC
-beats PPO on each environment, the compute cost next to the study's, and gait labels from
-rollouts of each seed's final policy (where a run has a checkpoint and a MuJoCo task).
+returns over seeds (against episodes, env steps and wall-clock), a table per algorithm and
+environment (final return, IQM with a 95% stratified-bootstrap interval, worst and best seed,
+cost), the probability that SAC beats PPO on each environment, the compute cost next to the
+study's, and gait labels from rollouts of each seed's final policy (where a run has a checkpoint
+and a MuJoCo task).
 """
 
 from __future__ import annotations
