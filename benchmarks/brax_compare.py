@@ -245,15 +245,13 @@ TABLE_COLUMNS = [
     "brax_return",
 ]
 
+# Brax 0.14.2's SAC temperature (sac/losses.py, train.py): Adam at 3e-4 toward an entropy of
+# -0.5 x the action dimension, HalfCheetah's 6 actions here (run_rlbench checks the dimension)
+BRAX_SAC_TEMPERATURE = ["algo.alpha_learning_rate=3e-4", "algo.target_entropy=-3.0"]
+
 PRESETS = {
     "ppo": ["experiment=tuned_ppo_halfcheetah", "algo.eval_every=50"],
-    # Brax 0.14.2's SAC temperature (sac/losses.py, train.py): Adam at 3e-4 toward an entropy of
-    # -0.5 x the action dimension, HalfCheetah's 6 actions here
-    "sac": [
-        "experiment=tuned_sac_halfcheetah",
-        "algo.alpha_learning_rate=3e-4",
-        "algo.target_entropy=-3.0",
-    ],
+    "sac": ["experiment=tuned_sac_halfcheetah", *BRAX_SAC_TEMPERATURE],
     "ppo_small": [
         "algo=ppo",
         "env=halfcheetah",
@@ -276,8 +274,7 @@ PRESETS = {
         "algo.actor_hidden=[16,16]",
         "algo.critic_hidden=[16,16]",
         "algo.eval_every=1000000",
-        "algo.alpha_learning_rate=3e-4",
-        "algo.target_entropy=-3.0",
+        *BRAX_SAC_TEMPERATURE,
     ],
 }
 
