@@ -5,6 +5,10 @@
 # RUNS=FILE runs another runs file the same way; call I is the study's SAC preset at 64
 # environments per seed: RUNS=benchmarks/runs_gpu_i.txt DEADLINE=580 bash benchmarks/gpu/call_h.sh
 . benchmarks/gpu/setup.sh
+# JAX's persistent compilation cache on the warm machine's disk: a call that resumes the grid
+# loads each run's compiled program instead of compiling it again (on this CPU a one-seed PPO
+# run's compile fell from 116 s to 32 s on its second start)
+export JAX_COMPILATION_CACHE_DIR=/tmp/jax_cache
 RUNS=${RUNS:-benchmarks/runs_gpu_h.txt}
 BASE=$(basename $RUNS .txt)  # runs_gpu_h
 WORK=/tmp/grid_$BASE
