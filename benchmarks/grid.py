@@ -26,7 +26,8 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.common import environment_record, print_table  # noqa: E402
-from rlbench.results import read_summary  # noqa: E402
+from rlbench import checkpoint  # noqa: E402
+from rlbench.results import atomic_write, read_summary  # noqa: E402
 
 SMALL_RUNS = [  # the probe task, so that CI checks the driver in seconds
     ("probe_ppo", 300, ["algo=ppo", "env=pointmass", "seeds=2", "total_steps=4096"]),
@@ -50,6 +51,15 @@ def summary_in(run_dir: str) -> dict | None:
     return read_summary(run_dir) if os.path.exists(os.path.join(run_dir, "summary.json")) else None
 
 
+def resumable(run_dir: str) -> bool:
+    """Whether a run is resumed rather than started: it has a complete checkpoint and no summary
+    saying it is complete. A run killed before it wrote its summary (its call ran past the
+    device's time limit) resumes from its last checkpoint too."""
+    before = summary_in(run_dir)
+    done = before is not None and before.get("complete")
+    return not done and checkpoint.exists(os.path.join(run_dir, "checkpoint"))
+
+
 def run_command(overrides: list[str]) -> str:
     """The command a runs-file line stands for, as the record names it."""
     return "python -m rlbench.run " + " ".join(overrides)
@@ -58,16 +68,10 @@ def run_command(overrides: list[str]) -> str:
 def start_run(label: str, overrides: list[str], out_dir: str, env: dict | None = None) -> dict:
     """Start ``python -m rlbench.run`` for one run in its own process; returns its handle.
 
-    A run an earlier call stopped at its budget (summary says incomplete, checkpoint present) is
-    resumed from its checkpoint instead, its log appended to: a runs file can span several calls
-    on the same machine."""
+    A run an earlier call stopped (see ``resumable``) is resumed from its checkpoint instead, its
+    log appended to: a runs file can span several calls on the same machine."""
     run_dir = os.path.join(out_dir, label)
-    before = summary_in(run_dir)
-    resume = (
-        before is not None
-        and not before.get("complete")
-        and os.path.isdir(os.path.join(run_dir, "checkpoint"))
-    )
+    resume = resumable(run_dir)
     if resume:
         cmd = [sys.executable, "-m", "rlbench.run", f"resume={run_dir}"]
     else:
@@ -87,24 +91,34 @@ def start_run(label: str, overrides: list[str], out_dir: str, env: dict | None =
     }
 
 
-def record_call(work: str, wall_seconds: float, labels: list[str]) -> list[dict]:
-    """Append this call's wall-clock (start of its first run to the end of its last) to
-    ``<work>/calls.json`` and return every call's record so far: a grid resumed over several calls
-    on one machine is timed as the sum of its calls, compiles repeated on resuming included."""
+def _calls(work: str) -> list[dict]:
     path = os.path.join(work, "calls.json")
-    calls = []
-    if os.path.exists(path):
-        with open(path) as f:
-            calls = json.load(f)
-    calls.append(
-        {
-            "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-            "wall_seconds": wall_seconds,
-            "ran": labels,
-        }
-    )
-    with open(path, "w") as f:
-        json.dump(calls, f, indent=2)
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return json.load(f)
+
+
+def _write_calls(work: str, calls: list[dict]) -> None:
+    atomic_write(os.path.join(work, "calls.json"), json.dumps(calls, indent=2))
+
+
+def start_call(work: str, labels: list[str]) -> None:
+    """Append this call to ``<work>/calls.json`` before any run starts, its wall-clock unknown
+    (null): a call killed from outside (past the device's time limit) stays on record."""
+    calls = _calls(work)
+    date = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
+    calls.append({"date": date, "wall_seconds": None, "ran": labels})
+    _write_calls(work, calls)
+
+
+def end_call(work: str, wall_seconds: float) -> list[dict]:
+    """Set this call's wall-clock (start of its first run to the end of its last) and return
+    every call's record so far: a grid resumed over several calls on one machine is timed as the
+    sum of its calls, compiles repeated on resuming included."""
+    calls = _calls(work)
+    calls[-1]["wall_seconds"] = wall_seconds
+    _write_calls(work, calls)
     return calls
 
 
@@ -203,18 +217,21 @@ def main(argv=None):
                 "summary": s,
             }
     todo = [r for r in runs if r[0] not in done]
+    start_call(args.work, [r[0] for r in todo])
     t0 = time.perf_counter()
     ran = (
         (run_concurrently if args.concurrent else run_sequentially)(todo, args.work) if todo else []
     )
-    calls = record_call(args.work, time.perf_counter() - t0, [r[0] for r in todo])
+    calls = end_call(args.work, time.perf_counter() - t0)
     by_label = {**done, **{r["label"]: r for r in ran}}
     results = [by_label[label] for label, _, _ in runs]
     record = {
         **environment_record(sys.argv),
         "concurrent": args.concurrent,
         "wall_seconds": calls[-1]["wall_seconds"],
-        "wall_seconds_all_calls": sum(c["wall_seconds"] for c in calls),
+        # calls killed from outside have no wall-clock: the sum is then a lower bound
+        "wall_seconds_all_calls": sum(c["wall_seconds"] or 0.0 for c in calls),
+        "calls_without_wall_clock": sum(c["wall_seconds"] is None for c in calls),
         "calls": calls,
         "runs": results,
     }

@@ -28,6 +28,11 @@ def _steps(directory: str) -> list[int]:
     )
 
 
+def exists(directory: str) -> bool:
+    """Whether ``directory`` holds a complete checkpoint (orbax's unfinished saves do not count)."""
+    return bool(_steps(directory))
+
+
 def save(directory: str, state, metrics: dict, next_iteration: int, wall: dict) -> None:
 
     os.makedirs(directory, exist_ok=True)

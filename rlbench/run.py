@@ -93,6 +93,21 @@ def _git_revision() -> str:
         return "unknown"
 
 
+def auto_chunk(iterations: int, chunks: int = 20) -> int:
+    """Iterations per compiled chunk where ``chunk_iterations=0``: a divisor of ``iterations``
+    giving between a third and three times ``chunks`` chunks, the count nearest ``chunks``, so
+    that every chunk is one compiled program (a shorter last chunk is a second program: ~55 s of
+    compiling for study PPO on an H200); ``ceil(iterations / chunks)`` where no divisor fits."""
+    fits = [
+        d
+        for d in range(1, iterations + 1)
+        if iterations % d == 0 and chunks / 3 <= iterations / d <= 3 * chunks
+    ]
+    if fits:
+        return min(fits, key=lambda d: (abs(math.log(iterations / d / chunks)), d))
+    return max(1, math.ceil(iterations / chunks))
+
+
 class _StopFlag:
     """Ctrl-C or SIGTERM: finish the chunk in flight, write everything, then stop."""
 
@@ -155,7 +170,7 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
             )
     device = {**device_summary(), "seed_devices": placement.num_devices}
     total_iters = algo_cfg.num_iterations
-    chunk = run_cfg.chunk_iterations or max(1, math.ceil(total_iters / 20))
+    chunk = run_cfg.chunk_iterations or auto_chunk(total_iters)
     print(
         f"[rlbench] {run_cfg.algo} on {env_cfg.name} ({env_cfg.model} model): {run_cfg.seeds} seeds "
         f"x {total_iters * algo_cfg.steps_per_iteration:,} env steps on "

@@ -93,6 +93,36 @@ def test_grid_second_call_keeps_and_resumes(tmp_path):
     assert [c["ran"] for c in second["calls"]] == [["probe_ppo", "probe_sac"], ["probe_sac"]]
     assert second["wall_seconds"] > 0 and first["wall_seconds"] > 0
     assert second["wall_seconds_all_calls"] == first["wall_seconds"] + second["wall_seconds"]
+    assert second["calls_without_wall_clock"] == 0
+
+
+def test_grid_call_killed_from_outside_stays_on_record(tmp_path):
+    """A call is on record from its start: killed before it ends, it leaves a call without a
+    wall-clock, which the next call counts apart (its total is then a lower bound)."""
+    from benchmarks.grid import end_call, start_call
+
+    start_call(str(tmp_path), ["a", "b"])  # killed here
+    start_call(str(tmp_path), ["b"])
+    calls = end_call(str(tmp_path), 12.5)
+    assert [(c["ran"], c["wall_seconds"]) for c in calls] == [(["a", "b"], None), (["b"], 12.5)]
+
+
+def test_grid_resumes_a_run_killed_before_its_summary(tmp_path):
+    """A run whose process was killed (its call ran past the device's limit) has checkpoints and
+    no summary: the next call resumes it rather than starting it again. A complete summary keeps
+    it; no checkpoint, or only orbax's unfinished save, starts it afresh."""
+    from benchmarks.grid import resumable
+
+    run_dir = tmp_path / "run"
+    (run_dir / "checkpoint" / "step_8.orbax-checkpoint-tmp-17").mkdir(parents=True)
+    assert not resumable(str(run_dir))  # an unfinished save only
+    (run_dir / "checkpoint" / "step_8").mkdir()
+    assert resumable(str(run_dir))  # killed before any summary
+    (run_dir / "summary.json").write_text(json.dumps({"complete": False}))
+    assert resumable(str(run_dir))  # stopped at its budget
+    (run_dir / "summary.json").write_text(json.dumps({"complete": True}))
+    assert not resumable(str(run_dir))
+    assert not resumable(str(tmp_path / "never_started"))
 
 
 def test_seeds_small(tmp_path):

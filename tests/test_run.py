@@ -117,3 +117,21 @@ def test_invalid_config_fails_fast_with_the_field(tmp_path):
     out = run(["algo=ppo", "algo.num_minibatches=7"], str(tmp_path / "bad"))
     assert out.returncode == 2
     assert "algo.num_minibatches" in out.stderr and "divisor" in out.stderr
+
+
+@pytest.mark.parametrize(
+    "iterations, expected",
+    [(488, 61), (156, 6), (100, 5), (4, 1), (1, 1), (487, 25)],
+)
+def test_automatic_chunks_are_equal_where_a_divisor_fits(iterations, expected):
+    """chunk_iterations=0 splits a run into equal chunks (one compiled program) when a divisor
+    gives 7 to 60 chunks: 1M PPO steps (488 iterations) in 8 chunks of 61, not 19 of 25 and a
+    second program for the last 13. A prime count keeps about 20 chunks and a shorter last one."""
+    from rlbench.run import auto_chunk
+
+    n = auto_chunk(iterations)
+    assert n == expected
+    if iterations == 487:
+        assert iterations % n != 0 and 19 <= -(-iterations // n) <= 21
+    else:
+        assert iterations % n == 0 and (iterations < 7 or 7 <= iterations // n <= 60)

@@ -13,8 +13,11 @@ RUNS=${RUNS:-benchmarks/runs_gpu_h.txt}
 BASE=$(basename $RUNS .txt)  # runs_gpu_h
 WORK=/tmp/grid_$BASE
 NAME=${BASE#runs_gpu_}
+# each run's budget leaves room for grid.py's 90 s grace after SIGTERM (the chunk in flight and
+# the checkpoint) and the archive below: at 60 s of margin session 13's first study-grid call ran
+# into the device's 10-minute limit and was killed before it wrote its record
 python3 benchmarks/grid.py --concurrent --runs $RUNS --work $WORK \
-  --max-budget $(($(left) - 60)) --out $OUT/grid_$NAME.json
+  --max-budget $(($(left) - 130)) --out $OUT/grid_$NAME.json
 tail -n 3 $WORK/*.log
 tar czf $OUT/runs_$NAME.tgz -C $WORK --exclude=checkpoint --exclude=tb .
 python3 benchmarks/tables.py $OUT/*.json
