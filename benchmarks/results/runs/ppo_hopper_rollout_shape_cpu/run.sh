@@ -1,0 +1,7 @@
+cd /work/main
+for cfg in "x256:256:8" "x64:64:32"; do
+  IFS=: read name envs steps <<< "$cfg"
+  nice -n 5 python -m rlbench.run experiment=paper_ppo_hopper seeds=2 total_steps=98304 \
+    algo.num_envs=$envs algo.rollout_steps=$steps algo.eval_every=16 \
+    env.solver_iterations=4 env.ls_iterations=8 hydra.run.dir=/tmp/hopx/$name > /tmp/hopx/$name.log 2>&1
+done
