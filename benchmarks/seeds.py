@@ -55,6 +55,15 @@ PRESETS = {
         "algo.log_every=100",
         "algo.warmup_steps=100",
     ],
+    # the study grid's SAC: one update per environment step as 64 updates per vectorised step
+    # of 64 environments (update-bound where the strict preset is physics-bound)
+    "sac_study_x64": [
+        "experiment=paper_sac_halfcheetah",
+        "algo.num_envs=64",
+        "algo.updates_per_step=64",
+        "algo.log_every=640",
+        "algo.warmup_steps=640",
+    ],
     "sac_tuned": [
         "experiment=tuned_sac_halfcheetah",
         "algo.log_every=1280",

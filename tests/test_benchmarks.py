@@ -213,6 +213,17 @@ def test_scaling_small(tmp_path):
     assert all(r["run_s"] > 0 and r["efficiency"] > 0 for r in rows)
 
 
+def test_benchmark_presets_compose():
+    """Every preset seeds.py and profile.py can time composes into valid configs here, before a
+    GPU call spends time on it."""
+    from benchmarks.common import compose
+    from benchmarks.seeds import NO_EVAL, PRESETS
+
+    for label, overrides in PRESETS.items():
+        _, algo_cfg = compose([*overrides, "seeds=2", NO_EVAL])  # as seeds.build composes it
+        assert algo_cfg.num_iterations >= 1, label
+
+
 @pytest.mark.parametrize(
     "runs_file",
     sorted(f for f in os.listdir(os.path.join(ROOT, "benchmarks")) if f.startswith("runs_")),
