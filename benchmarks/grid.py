@@ -122,6 +122,15 @@ def end_call(work: str, wall_seconds: float) -> list[dict]:
     return calls
 
 
+def totals(calls: list[dict]) -> dict:
+    """The grid's wall-clock summed over its calls. A call killed from outside has none, so the
+    sum is then a lower bound, and the count of such calls says so."""
+    return {
+        "wall_seconds_all_calls": sum(c["wall_seconds"] or 0.0 for c in calls),
+        "calls_without_wall_clock": sum(c["wall_seconds"] is None for c in calls),
+    }
+
+
 def finish_run(handle: dict, budget: float) -> dict:
     """Wait for a started run until ``budget`` seconds after its start, then SIGTERM it (it
     finishes its chunk and writes its results; killed 90 s later if it has not). Its record."""
@@ -229,9 +238,7 @@ def main(argv=None):
         **environment_record(sys.argv),
         "concurrent": args.concurrent,
         "wall_seconds": calls[-1]["wall_seconds"],
-        # calls killed from outside have no wall-clock: the sum is then a lower bound
-        "wall_seconds_all_calls": sum(c["wall_seconds"] or 0.0 for c in calls),
-        "calls_without_wall_clock": sum(c["wall_seconds"] is None for c in calls),
+        **totals(calls),
         "calls": calls,
         "runs": results,
     }

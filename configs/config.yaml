@@ -10,7 +10,7 @@ seeds: 5                 # independent trials, all in one vmapped XLA program
 seed: 0                  # base key; trial i uses fold_in(PRNGKey(seed), i)
 devices: all             # devices the seeds are split over (jax.sharding): all, or a count
 total_steps: 1000000     # environment steps per trial
-chunk_iterations: 0      # iterations per jitted chunk between progress updates (0 = about 20 equal chunks)
+chunk_iterations: 0      # iterations per jitted chunk between progress updates (0 = 20 to 80 equal chunks where a divisor allows)
 checkpoint_every: 1      # chunks between checkpoints (0 = only at the end)
 out_dir: runs            # run directories go under here
 resume: null             # a run directory to continue from its last checkpoint
@@ -44,7 +44,7 @@ hydra:
         seed=0               base key; trial i uses fold_in(PRNGKey(seed), i)
         devices=all          devices the seeds are split over (all, or a count; seeds must divide)
         total_steps=1000000  environment steps per trial
-        chunk_iterations=0   iterations per jitted chunk between progress lines (0 = about 20 equal chunks)
+        chunk_iterations=0   iterations per jitted chunk between progress lines (0 = 20 to 80 equal chunks where a divisor allows)
         checkpoint_every=1   chunks between checkpoints (0 = only at the end)
         out_dir=runs         where run directories go
         resume=RUN_DIR       continue a run from its last checkpoint

@@ -94,18 +94,17 @@ def _git_revision() -> str:
 
 
 def auto_chunk(iterations: int, chunks: int = 20) -> int:
-    """Iterations per compiled chunk where ``chunk_iterations=0``: a divisor of ``iterations``
-    giving between a third and three times ``chunks`` chunks, the count nearest ``chunks``, so
-    that every chunk is one compiled program (a shorter last chunk is a second program: ~55 s of
-    compiling for study PPO on an H200); ``ceil(iterations / chunks)`` where no divisor fits."""
+    """Iterations per compiled chunk where ``chunk_iterations=0``: the longest that divides
+    ``iterations`` into ``chunks`` to ``4 * chunks`` equal chunks, so that every chunk is one
+    compiled program (a shorter last chunk is a second program: ~55 s of compiling for study PPO
+    on an H200) and a stop request waits no longer than with ``chunks`` chunks;
+    ``ceil(iterations / chunks)`` where no divisor fits."""
     fits = [
         d
         for d in range(1, iterations + 1)
-        if iterations % d == 0 and chunks / 3 <= iterations / d <= 3 * chunks
+        if iterations % d == 0 and chunks <= iterations // d <= 4 * chunks
     ]
-    if fits:
-        return min(fits, key=lambda d: (abs(math.log(iterations / d / chunks)), d))
-    return max(1, math.ceil(iterations / chunks))
+    return max(fits) if fits else max(1, math.ceil(iterations / chunks))
 
 
 class _StopFlag:

@@ -99,12 +99,13 @@ def test_grid_second_call_keeps_and_resumes(tmp_path):
 def test_grid_call_killed_from_outside_stays_on_record(tmp_path):
     """A call is on record from its start: killed before it ends, it leaves a call without a
     wall-clock, which the next call counts apart (its total is then a lower bound)."""
-    from benchmarks.grid import end_call, start_call
+    from benchmarks.grid import end_call, start_call, totals
 
     start_call(str(tmp_path), ["a", "b"])  # killed here
     start_call(str(tmp_path), ["b"])
     calls = end_call(str(tmp_path), 12.5)
     assert [(c["ran"], c["wall_seconds"]) for c in calls] == [(["a", "b"], None), (["b"], 12.5)]
+    assert totals(calls) == {"wall_seconds_all_calls": 12.5, "calls_without_wall_clock": 1}
 
 
 def test_grid_resumes_a_run_killed_before_its_summary(tmp_path):

@@ -121,17 +121,17 @@ def test_invalid_config_fails_fast_with_the_field(tmp_path):
 
 @pytest.mark.parametrize(
     "iterations, expected",
-    [(488, 61), (156, 6), (100, 5), (4, 1), (1, 1), (487, 25)],
+    [(488, 8), (156, 6), (78, 3), (100, 5), (4, 1), (1, 1), (487, 25)],
 )
 def test_automatic_chunks_are_equal_where_a_divisor_fits(iterations, expected):
     """chunk_iterations=0 splits a run into equal chunks (one compiled program) when a divisor
-    gives 7 to 60 chunks: 1M PPO steps (488 iterations) in 8 chunks of 61, not 19 of 25 and a
-    second program for the last 13. A prime count keeps about 20 chunks and a shorter last one."""
+    gives 20 to 80 of them: 1M PPO steps (488 iterations) in 61 chunks of 8, not 19 of 25 and a
+    second program for the last 13. A prime count keeps 20 chunks, the last one shorter."""
     from rlbench.run import auto_chunk
 
     n = auto_chunk(iterations)
     assert n == expected
     if iterations == 487:
-        assert iterations % n != 0 and 19 <= -(-iterations // n) <= 21
+        assert iterations % n != 0 and -(-iterations // n) == 20
     else:
-        assert iterations % n == 0 and (iterations < 7 or 7 <= iterations // n <= 60)
+        assert iterations % n == 0 and (iterations < 20 or 20 <= iterations // n <= 80)
