@@ -7,3 +7,7 @@ for cfg in "x256:256:8" "x64:64:32" "x16:16:128"; do
     algo.num_envs=$envs algo.rollout_steps=$steps algo.eval_every=16 \
     env.solver_iterations=4 env.ls_iterations=8 hydra.run.dir=/tmp/hopx/$name > /tmp/hopx/$name.log 2>&1
 done
+# then 16 x 128 for 3 seeds x 249,856 steps (122 iterations), also at nice 19 beside a CI run
+nice -n 19 python -m rlbench.run experiment=paper_ppo_hopper seeds=3 total_steps=249856 \
+  algo.num_envs=16 algo.rollout_steps=128 algo.eval_every=61 env.solver_iterations=4 \
+  env.ls_iterations=8 hydra.run.dir=/tmp/hopx/x16_250k > /tmp/hopx/x16_250k.log 2>&1
