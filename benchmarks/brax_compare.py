@@ -193,11 +193,16 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
     from benchmarks.common import make_env
 
     env = make_env(run_cfg)
-    if algo == "sac" and cfg.target_entropy != -0.5 * env.action_size:
-        raise SystemExit(
-            f"algo.target_entropy={cfg.target_entropy}: Brax's SAC aims at -0.5 x the action"
-            f" dimension, {-0.5 * env.action_size} for {run_cfg.env.name}; pass that override"
-        )
+    if algo == "sac":
+        from rlbench.algos.sac import target_entropy
+
+        aimed = target_entropy(cfg, env.action_size)  # 0 in the config means -action_size
+        if aimed != -0.5 * env.action_size:
+            raise SystemExit(
+                f"algo.target_entropy={cfg.target_entropy} (an entropy target of {aimed}): Brax's"
+                f" SAC aims at -0.5 x the action dimension, {-0.5 * env.action_size} for"
+                f" {run_cfg.env.name}; pass that override"
+            )
     mod = module_for(run_cfg.algo)
     iters = cfg.num_iterations
     per_chunk = chunk_length(iters, chunks)
