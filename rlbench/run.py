@@ -93,6 +93,18 @@ def _git_revision() -> str:
         return "unknown"
 
 
+def first_chunk_message(compile_s: float, chunk_s: float, chunk_iters: int, remaining: int) -> str:
+    """The line printed after this process's first chunk: its own compile time and the remaining
+    iterations at its own first chunk's pace. A resumed run's recorded wall-clock includes the
+    earlier processes' seconds, and dividing those by one chunk's iterations once promised 98 min
+    for 15 min of work (call Q's study SAC Hopper, session 14)."""
+    eta = chunk_s / chunk_iters * remaining
+    return (
+        f"[rlbench] compiled in {compile_s:.0f} s; estimated time for the remaining "
+        f"{remaining} iterations: {eta / 60:.1f} min"
+    )
+
+
 def auto_chunk(iterations: int, chunks: int = 20) -> int:
     """Iterations per compiled chunk where ``chunk_iterations=0``: the longest that divides
     ``iterations`` into ``chunks`` to ``4 * chunks`` equal chunks, so that every chunk is one
@@ -192,6 +204,8 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
         print(f"[rlbench] resumed at iteration {start}/{total_iters}", file=sys.stderr)
 
     compiled = {}
+    # a resumed run's recorded wall-clock includes the earlier processes' seconds
+    compile_before = wall["compile_seconds"]
 
     def chunk_fn(n):
         if n not in compiled:
@@ -228,10 +242,10 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
             start += n
             chunks_done += 1
             if chunks_done == 1 and start < total_iters:
-                eta = wall["run_seconds"] / n * (total_iters - start)
                 print(
-                    f"[rlbench] compiled in {wall['compile_seconds']:.0f} s; estimated time for "
-                    f"the remaining {total_iters - start} iterations: {eta / 60:.1f} min",
+                    first_chunk_message(
+                        wall["compile_seconds"] - compile_before, spent, n, total_iters - start
+                    ),
                     file=sys.stderr,
                 )
             if main_process:

@@ -135,3 +135,12 @@ def test_automatic_chunks_are_equal_where_a_divisor_fits(iterations, expected):
         assert iterations % n != 0 and -(-iterations // n) == 20
     else:
         assert iterations % n == 0 and (iterations < 20 or 20 <= iterations // n <= 80)
+
+
+def test_first_chunk_message_reads_this_process_only():
+    """After a resume the estimate comes from this process's first chunk, not the run's total
+    wall-clock (which holds the earlier processes' seconds) divided by one chunk."""
+    from rlbench.run import first_chunk_message
+
+    line = first_chunk_message(compile_s=46.2, chunk_s=30.0, chunk_iters=6, remaining=120)
+    assert "compiled in 46 s" in line and "remaining 120 iterations: 10.0 min" in line
