@@ -41,6 +41,12 @@ def load(run_dirs: list[str]) -> list[dict]:
     return runs
 
 
+def name(run: dict) -> str:
+    """A run's name in the report: its directory's base name (two runs of one algorithm on one
+    environment are told apart by it)."""
+    return os.path.basename(os.path.normpath(run["dir"]))
+
+
 def _band(ax, x, y, label):
     """Mean ± std over seeds of y [seeds, iterations] against x [iterations], and each seed thin.
     Iterations without a value (no episode ended, no evaluation ran: NaN) are left out rather
@@ -86,7 +92,7 @@ def curves(runs: list[dict], out_dir: str) -> list[str]:
                 if key not in m:
                     continue
                 y = m[key]
-                label = f"{r['summary']['algo']} ({r['summary']['seeds']} seeds)"
+                label = f"{name(r)}: {r['summary']['algo']} ({r['summary']['seeds']} seeds)"
                 _band(axes[0], np.nanmean(m["episodes"], 0), y, label)
                 _band(axes[1], m["env_steps"][0], y, label)
                 if "wall_seconds" in m:
@@ -111,9 +117,9 @@ def curves(runs: list[dict], out_dir: str) -> list[str]:
 
 def table(runs: list[dict]) -> str:
     lines = [
-        "| algo | env | seeds | final return | IQM [95% CI] | worst | best | episodes/seed | "
+        "| run | algo | env | seeds | final return | IQM [95% CI] | worst | best | episodes/seed | "
         "env steps/seed | wall-clock total s | per seed s | env steps/s | device |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for r in runs:
         s, f = r["summary"], r["final"]
@@ -121,7 +127,7 @@ def table(runs: list[dict]) -> str:
         lo, hi = stats.stratified_bootstrap_ci(f) if f.size else (np.nan, np.nan)
         wall = s["run_seconds"] + s["compile_seconds"]
         lines.append(
-            f"| {s['algo']} | {s['env']} | {s['seeds']} | {f.mean():.0f} ± {f.std():.0f} | "
+            f"| {name(r)} | {s['algo']} | {s['env']} | {s['seeds']} | {f.mean():.0f} ± {f.std():.0f} | "
             f"{stats.iqm(f):.0f} [{lo:.0f}, {hi:.0f}] | {f.min():.0f} | {f.max():.0f} | "
             f"{np.mean(s['episodes_per_seed']):.0f} | {s['env_steps_per_seed']:,} | {wall:.0f} | "
             f"{wall / s['seeds']:.0f} | {s['env_steps_per_second']:,.0f} | "
@@ -131,23 +137,28 @@ def table(runs: list[dict]) -> str:
 
 
 def sac_vs_ppo(runs: list[dict]) -> str:
-    by = {(r["summary"]["algo"], r["summary"]["env"]): r["final"] for r in runs}
+    """P(SAC > PPO) for every SAC run against every PPO run of either variant on its environment,
+    each named (a dict keyed by algorithm and environment once kept only the last PPO run)."""
     lines = ["| env | comparison | P(X > Y) [95% CI] |", "|---|---|---:|"]
-    for (algo, env), x in sorted(by.items()):
-        if algo != "sac":
+    for x in runs:
+        if x["summary"]["algo"] != "sac":
             continue
-        for other in ("ppo", "ppo_base"):
-            if (other, env) in by:
-                p, lo, hi = stats.probability_of_improvement_ci(x, by[(other, env)])
-                lines.append(f"| {env} | SAC > {other} | {p:.2f} [{lo:.2f}, {hi:.2f}] |")
+        env = x["summary"]["env"]
+        for y in runs:
+            if y["summary"]["algo"] in ("ppo", "ppo_base") and y["summary"]["env"] == env:
+                p, lo, hi = stats.probability_of_improvement_ci(x["final"], y["final"])
+                lines.append(
+                    f"| {env} | SAC ({name(x)}) > {y['summary']['algo']} ({name(y)}) | "
+                    f"{p:.2f} [{lo:.2f}, {hi:.2f}] |"
+                )
     return "\n".join(lines) if len(lines) > 2 else "No environment has both SAC and PPO runs."
 
 
 def cost(runs: list[dict]) -> str:
     lines = [
-        "| algo | env | measured s per trial (all seeds in one program) | study min per trial | "
-        "study / measured |",
-        "|---|---|---:|---:|---:|",
+        "| run | algo | env | measured s per trial (all seeds in one program) | "
+        "study min per trial | study / measured |",
+        "|---|---|---|---:|---:|---:|",
     ]
     for r in runs:
         s = r["summary"]
@@ -162,7 +173,7 @@ def cost(runs: list[dict]) -> str:
         else:
             ratio = f"{study * 60 / per_trial:,.1f}x"
         lines.append(
-            f"| {s['algo']} | {s['env']} | {per_trial:,.1f} ({s['device']['device_kind']}, "
+            f"| {name(r)} | {s['algo']} | {s['env']} | {per_trial:,.1f} ({s['device']['device_kind']}, "
             f"{s['env_steps_per_seed']:,} steps) | {study or 'n/a'} | {ratio} |"
         )
     return "\n".join(lines)
@@ -189,7 +200,9 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds) -> str:
             else:
                 labels.append(gaits.label_halfcheetah(traj, th))
         order = gaits.HOPPER_LABELS if s["env"] == "hopper" else gaits.CHEETAH_LABELS
-        lines.append(f"- {s['algo']} on {s['env']}: {gaits.count_labels(labels, order)}")
+        lines.append(
+            f"- {name(r)} ({s['algo']} on {s['env']}): {gaits.count_labels(labels, order)}"
+        )
     return "\n".join(lines) or "No run with a saved policy of a MuJoCo task."
 
 

@@ -35,7 +35,7 @@ def test_report_has_every_section(two_runs, tmp_path):
     ):
         assert heading in text
     assert "| ppo | pointmass | 3 |" in text and "| sac | pointmass | 3 |" in text
-    assert "SAC > ppo" in text and "IQM" in text
+    assert "SAC (" in text and ") > ppo (" in text and "IQM" in text
     png = tmp_path / "curves_pointmass.png"
     assert png.stat().st_size > 10_000
     import matplotlib.image as mpimg
@@ -109,7 +109,7 @@ def _cost_run(steps: int, seconds: float) -> dict:
         "env_steps_per_seed": steps,
         "device": {"device_kind": "cpu"},
     }
-    return {"summary": summary}
+    return {"summary": summary, "dir": "/runs/ppo_hc/"}
 
 
 def test_cost_compares_only_trials_as_long_as_the_studys():
@@ -134,3 +134,23 @@ def test_frame_stride_plays_in_real_time():
         assert 1 / (dt * k) <= 30 + 1e-9 and (k == 1 or 1 / (dt * (k - 1)) > 30)
     with pytest.raises(ValueError, match="max_fps"):
         frame_stride(0.008, 0)
+
+
+def test_sac_against_each_ppo_run_of_its_environment_by_name():
+    """Two PPO runs on one environment each get their comparison, named by run directory (the
+    report once kept only the last of them); a PPO run on another environment gets none."""
+    from rlbench.report import sac_vs_ppo
+
+    def fake(d, algo, env, finals):
+        return {"dir": d, "summary": {"algo": algo, "env": env}, "final": np.asarray(finals)}
+
+    runs = [
+        fake("/r/sac_hopper", "sac", "hopper", [3000.0, 3100.0, 3200.0]),
+        fake("/r/ppo_fast/", "ppo", "hopper", [100.0, 200.0, 300.0]),
+        fake("/r/ppo_strict", "ppo", "hopper", [3500.0, 3600.0, 3700.0]),
+        fake("/r/ppo_hc", "ppo", "halfcheetah", [1.0, 2.0, 3.0]),
+    ]
+    text = sac_vs_ppo(runs)
+    assert "| hopper | SAC (sac_hopper) > ppo (ppo_fast) | 1.00 [1.00, 1.00] |" in text
+    assert "| hopper | SAC (sac_hopper) > ppo (ppo_strict) | 0.00 [0.00, 0.00] |" in text
+    assert "ppo_hc" not in text
