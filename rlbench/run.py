@@ -97,7 +97,7 @@ def first_chunk_message(compile_s: float, chunk_s: float, chunk_iters: int, rema
     """The line printed after this process's first chunk: its own compile time and the remaining
     iterations at its own first chunk's pace. A resumed run's recorded wall-clock includes the
     earlier processes' seconds, and dividing those by one chunk's iterations once promised 98 min
-    for 15 min of work (call Q's study SAC Hopper, session 14)."""
+    for about 15 min of work (call Q's study SAC Hopper, session 14)."""
     eta = chunk_s / chunk_iters * remaining
     return (
         f"[rlbench] compiled in {compile_s:.0f} s; estimated time for the remaining "

@@ -6,7 +6,9 @@ defaults:
   - override /env: halfcheetah
 
 seeds: 5
-total_steps: 50000000
+# 456 iterations of 2,048 x 16 steps, what every GPU run of this preset trained for (the learning
+# rate anneals over them)
+total_steps: 14942208
 algo:
   num_envs: 2048
   rollout_steps: 16
@@ -24,5 +26,5 @@ algo:
   critic_hidden: [256, 256, 256]
   activation: silu
   anneal_lr: true
-  eval_every: 100
+  eval_every: 152
   eval_episodes: 8
