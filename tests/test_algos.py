@@ -172,6 +172,45 @@ def test_sac_warm_up_acts_uniformly_without_learning_then_follows_the_policy():
     assert first.min() > 0.99
 
 
+def test_sac_iteration_traces_the_physics_once():
+    """Warm-up and learning are one program body: the environment's step is traced once per
+    iteration, not once per branch (a cond between two bodies held two copies of the MJX step,
+    each a large share of the compile)."""
+
+    class Counting(PointMass):
+        traced = 0
+
+        def step(self, state, action):
+            Counting.traced += 1
+            return super().step(state, action)
+
+    env = TrainEnv(Counting(), episode_length=50)
+    state = sac.init(SAC_CFG, env, jax.random.PRNGKey(0))
+    Counting.traced = 0
+    jax.make_jaxpr(partial(sac.update, SAC_CFG, env))(state, 0)
+    assert Counting.traced == 1
+
+
+def test_sac_keeps_the_learner_only_where_learning():
+    """keep_learner_if takes the learner's fields from the updated state when learning and from
+    the old one otherwise, and never the buffer or environments from the updated state."""
+    old = sac.init(SAC_CFG, ENV, jax.random.PRNGKey(1))
+    new = jax.tree.map(lambda x: x + 1 if jnp.issubdtype(x.dtype, jnp.floating) else x, old)
+    new = new.replace(key=jax.random.PRNGKey(2))
+    for learning, want in ((True, new), (False, old)):
+        got = sac.keep_learner_if(jnp.asarray(learning), new, old)
+        for f in sac.LEARNER_FIELDS:
+            for g, w in zip(
+                jax.tree.leaves(getattr(got, f)), jax.tree.leaves(getattr(want, f)), strict=True
+            ):
+                np.testing.assert_array_equal(g, w, err_msg=f)
+        for f in ("buffer", "env_state"):
+            for g, o in zip(
+                jax.tree.leaves(getattr(got, f)), jax.tree.leaves(getattr(old, f)), strict=True
+            ):
+                np.testing.assert_array_equal(g, o, err_msg=f)
+
+
 @pytest.mark.parametrize("alpha_lr", [0.0, 1e-2])
 def test_sac_temperature_steps_at_its_own_learning_rate(alpha_lr):
     """Adam's first step is learning_rate x sign(gradient) (m / sqrt(v) = +-1), so one update

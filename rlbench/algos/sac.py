@@ -205,15 +205,25 @@ def gradient_update(cfg: SACConfig, action_size: int, state: SACState, _=None):
     return state, metrics
 
 
-def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions: bool):
-    """Step every environment once and store the transitions; returns (state, ended-episode info)."""
+def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions):
+    """Step every environment once and store the transitions; returns (state, ended-episode info).
+
+    random_actions: a Python bool, or a traced [] bool (the warm-up decided inside the program;
+    both actions are drawn from the same key, so either choice matches the static one)."""
     actor, _ = networks(cfg, env.action_size)
     key, act_key = jax.random.split(state.key)
     ts = state.env_state
-    if random_actions:
-        action = jax.random.uniform(act_key, (cfg.num_envs, env.action_size), minval=-1, maxval=1)
+
+    def uniform():
+        return jax.random.uniform(act_key, (cfg.num_envs, env.action_size), minval=-1, maxval=1)
+
+    def policy():
+        return sample_action(actor, state.actor_params, ts.obs, act_key)[0]
+
+    if isinstance(random_actions, bool):
+        action = uniform() if random_actions else policy()
     else:
-        action, _ = sample_action(actor, state.actor_params, ts.obs, act_key)
+        action = jnp.where(random_actions, uniform(), policy())
     nxt = jax.vmap(env.step)(ts, action)
     buffer = insert(state.buffer, transition_row(ts, nxt, action, shaped_reward(cfg, nxt)))
     state = state.replace(
@@ -222,20 +232,56 @@ def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions: boo
     return state, (nxt.done, nxt.done_return, nxt.done_length)
 
 
-def _iteration(cfg: SACConfig, env: TrainEnv, learn: bool, state: SACState):
-    def vec_step(state, _):
-        state, ended = env_step(cfg, env, state, random_actions=not learn)
-        if learn:
-            state, m = jax.lax.scan(
-                partial(gradient_update, cfg, env.action_size),
-                state,
-                None,
-                length=cfg.updates_per_step,
+# what gradient_update changes; the rest of the state (buffer, environments, counters) it only reads
+LEARNER_FIELDS = (
+    "actor_params",
+    "critic_params",
+    "target_critic_params",
+    "log_alpha",
+    "actor_opt",
+    "critic_opt",
+    "alpha_opt",
+    "key",
+)
+
+
+def keep_learner_if(learning: jax.Array, new: SACState, old: SACState) -> SACState:
+    """``old`` with the learner's fields of ``new`` where ``learning`` ([] bool), its own elsewhere.
+    Only those fields are selected: the replay buffer never passes through the select."""
+    return old.replace(
+        **{
+            f: jax.tree.map(
+                lambda n, o: jnp.where(learning, n, o), getattr(new, f), getattr(old, f)
             )
-            m = jax.tree.map(jnp.mean, m)
-        else:
-            m = {k: jnp.float32(jnp.nan) for k in LEARN_METRICS}
-            m["alpha"] = jnp.exp(state.log_alpha)
+            for f in LEARNER_FIELDS
+        }
+    )
+
+
+def _iteration(cfg: SACConfig, env: TrainEnv, learning: jax.Array, state: SACState):
+    """One logged iteration, warm-up or learning as ``learning`` ([] bool) says. One program
+    serves both: the warm-up's updates are computed and discarded (``keep_learner_if``), which
+    costs warmup_steps x updates_per_step / num_envs updates per seed (0.5% to 0.7% of the study
+    presets' 1M) and saves the second copy of the MJX step a ``lax.cond`` between two iteration
+    bodies compiled. A per-step ``lax.cond`` around the updates instead made XLA copy the 1M-row
+    buffer every step on the CPU (NOTES entry 9)."""
+
+    def vec_step(state, _):
+        state, ended = env_step(cfg, env, state, random_actions=~learning)
+        new, m = jax.lax.scan(
+            partial(gradient_update, cfg, env.action_size),
+            state,
+            None,
+            length=cfg.updates_per_step,
+        )
+        state = keep_learner_if(learning, new, state)
+        # the warm-up logs no losses, and the temperature it starts from
+        m = {
+            k: jnp.where(
+                learning, jnp.mean(v), jnp.exp(state.log_alpha) if k == "alpha" else jnp.nan
+            )
+            for k, v in m.items()
+        }
         return state, (ended, m)
 
     state, ((done, ret, length), m) = jax.lax.scan(
@@ -244,17 +290,11 @@ def _iteration(cfg: SACConfig, env: TrainEnv, learn: bool, state: SACState):
     return state, done, ret, length, jax.tree.map(jnp.mean, m)
 
 
-LEARN_METRICS = ("critic_loss", "actor_loss", "alpha_loss", "alpha", "entropy", "q_mean")
-
-
 def update(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> tuple[SACState, dict]:
-    """One logged iteration (log_every environment steps per seed). ``iteration`` is the scan's
-    unbatched index, so warm-up versus learning is a real branch even under vmap."""
-    state, done, ret, length, learn_m = jax.lax.cond(
-        iteration < cfg.warmup_iterations,
-        partial(_iteration, cfg, env, False),
-        partial(_iteration, cfg, env, True),
-        state,
+    """One logged iteration (log_every environment steps per seed); ``iteration`` (the scan's
+    index) below ``warmup_iterations`` is warm-up."""
+    state, done, ret, length, learn_m = _iteration(
+        cfg, env, iteration >= cfg.warmup_iterations, state
     )
     ep = episode_stats(done, ret, length)
     finite = jnp.all(
