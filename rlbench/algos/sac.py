@@ -293,9 +293,9 @@ def _iteration(cfg: SACConfig, env: TrainEnv, learning: jax.Array, state: SACSta
 def update(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> tuple[SACState, dict]:
     """One logged iteration (log_every environment steps per seed); ``iteration`` (the scan's
     index) below ``warmup_iterations`` is warm-up."""
-    state, done, ret, length, learn_m = _iteration(
-        cfg, env, iteration >= cfg.warmup_iterations, state
-    )
+    # an array even for a Python int (then ~ is a logical not, never -1 or -2)
+    learning = jnp.asarray(iteration) >= cfg.warmup_iterations
+    state, done, ret, length, learn_m = _iteration(cfg, env, learning, state)
     ep = episode_stats(done, ret, length)
     finite = jnp.all(
         jnp.array(
