@@ -116,6 +116,9 @@ class PPOConfig:
     critic_hidden: tuple = (64, 64)
     activation: str = "relu"
     normalize_obs: bool = False  # running mean/var observation normalisation
+    # rewards divided by the running std of each environment's discounted return, clipped to
+    # +-10 (what SB3's VecNormalize and Gymnasium's NormalizeReward do); returns reported raw
+    normalize_reward: bool = False
     reward_scale: float = (
         1.0  # multiplies rewards seen by the learner (returns are reported unscaled)
     )

@@ -1,5 +1,6 @@
 """PPO and SAC on the point-mass probe: seeds batch exactly, runs repeat exactly, and they learn."""
 
+import dataclasses
 from functools import partial
 
 import jax
@@ -252,3 +253,53 @@ def test_sac_memory_estimate_and_refusal(monkeypatch, tmp_path):
         ConfigError, match=r"seeds=64 x algo.buffer_size=1000000 .* at most \d+ seeds"
     ):
         execute(run_cfg, study, str(tmp_path))
+
+
+def test_reward_normalisation_against_a_numpy_loop():
+    """normalize_reward follows SB3's VecNormalize step by step: each environment's discounted
+    return folds in the reward, the running variance (count 1e-4, mean 0, var 1 to start) folds in
+    the batch of returns, the reward is divided by its std and clipped, and returns restart
+    where an episode ended."""
+    rng = np.random.default_rng(0)
+    T, E, gamma = 40, 3, 0.98
+    rewards = rng.normal(2.0, 3.0, (T, E))
+    rewards[0] = 500.0  # the same in every environment: little variance yet, so it is clipped
+    dones = rng.random((T, E)) < 0.1
+
+    count, mean, var, ret = 1e-4, 0.0, 1.0, np.zeros(E)
+    want = []
+    for t in range(T):
+        ret = ret * gamma + rewards[t]
+        b_mean, b_var, b_count = ret.mean(), ret.var(), E
+        delta, total = b_mean - mean, count + E
+        m2 = var * count + b_var * b_count + delta**2 * count * b_count / total
+        mean, var, count = mean + delta * b_count / total, m2 / total, total
+        want.append(np.clip(rewards[t] / np.sqrt(var + 1e-8), -10, 10))
+        ret[dones[t]] = 0.0
+
+    from rlbench.normalize import init_stats
+
+    stats, disc, got = init_stats(1), jnp.zeros(E), []
+    for t in range(T):
+        r, stats, disc = ppo.normalize_reward(
+            gamma, stats, disc, jnp.asarray(rewards[t], jnp.float32), jnp.asarray(dones[t])
+        )
+        got.append(r)
+    np.testing.assert_allclose(np.stack(got), np.stack(want), rtol=2e-5, atol=1e-5)
+    assert np.abs(np.stack(got)).max() == 10.0  # the spike was clipped
+
+
+def test_ppo_with_reward_normalisation_reports_raw_returns_and_learns():
+    """With normalize_reward the learner sees scaled rewards, the metrics and evaluations stay
+    in the environment's own units (the same episodes as without it at the first iteration,
+    before any update differs), and the point mass still improves."""
+    cfg = dataclasses.replace(PPO_CFG, normalize_reward=True)
+    keys = jax.random.split(jax.random.PRNGKey(0), 2)
+    train_n = jax.jit(jax.vmap(ppo.make_train(cfg, ENV)))
+    train_p = jax.jit(jax.vmap(ppo.make_train(PPO_CFG, ENV)))
+    (_, m_n), (_, m_p) = train_n(keys), train_p(keys)
+    np.testing.assert_array_equal(m_n["return_mean"][:, 0], m_p["return_mean"][:, 0])
+    r = np.asarray(m_n["return_mean"])
+    first, last = np.nanmean(r[:, :2]), np.nanmean(r[:, -3:])
+    assert last > first + 10, (first, last)  # as test_learns_on_probe_task
+    assert np.nanmean(np.asarray(m_n["eval_return"])[:, -1]) > 40

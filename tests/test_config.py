@@ -45,6 +45,7 @@ def test_every_paper_preset_builds_with_the_study_values(algo, env):
         "tuned_ppo_halfcheetah",
         "tuned_sac_hopper",
         "tuned_sac_halfcheetah",
+        "zoo_ppo_halfcheetah",
     ],
 )
 def test_other_presets_build(name):

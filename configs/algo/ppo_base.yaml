@@ -21,6 +21,7 @@ actor_hidden: [64, 64]
 critic_hidden: [64, 64]
 activation: relu
 normalize_obs: false
+normalize_reward: false  # rewards / running std of the discounted return (SB3 VecNormalize)
 reward_scale: 1.0
 eval_every: 10           # iterations between deterministic evaluations
 eval_episodes: 5

@@ -29,6 +29,8 @@ class PPOState:
     params: dict  # {"actor": ..., "critic": ...}
     opt_state: optax.OptState
     obs_stats: RunningStats
+    return_stats: RunningStats  # [1]: of the discounted returns, for normalize_reward
+    discounted_return: jax.Array  # [num_envs]: each environment's running discounted reward sum
     env_state: TimeStep  # leaves [num_envs, ...]
     key: jax.Array
     env_steps: jax.Array  # [] int32
@@ -93,6 +95,8 @@ def init(cfg: PPOConfig, env: TrainEnv, key: jax.Array) -> PPOState:
         params=params,
         opt_state=optimizer(cfg).init(params),
         obs_stats=init_stats(env.observation_size),
+        return_stats=init_stats(1),
+        discounted_return=jnp.zeros(cfg.num_envs),
         env_state=env_state,
         key=key,
         env_steps=jnp.zeros((), jnp.int32),
@@ -105,13 +109,26 @@ def _stats(cfg: PPOConfig, state: PPOState) -> RunningStats | None:
     return state.obs_stats if cfg.normalize_obs else None
 
 
+def normalize_reward(
+    gamma: float, stats: RunningStats, discounted: jax.Array, reward: jax.Array, done: jax.Array
+) -> tuple[jax.Array, RunningStats, jax.Array]:
+    """One step of reward normalisation for E environments: fold the reward into each running
+    discounted return, fold those into the statistics, divide the reward by their std and clip
+    to +-10; returns restart where an episode ended (done, after this step's reward).
+    reward, done, discounted: [E]. -> (scaled reward [E], stats, discounted [E])."""
+    discounted = discounted * gamma + reward
+    stats = update_stats(stats, discounted[:, None])
+    scaled = jnp.clip(reward / jnp.sqrt(stats.var[0] + 1e-8), -10.0, 10.0)
+    return scaled, stats, jnp.where(done, 0.0, discounted)
+
+
 def rollout(cfg: PPOConfig, env: TrainEnv, state: PPOState) -> tuple[PPOState, Transition]:
     """Collect ``rollout_steps`` steps from each of ``num_envs`` environments: leaves [T, E, ...]."""
     actor, critic = networks(cfg, env.action_size)
     stats = _stats(cfg, state)
 
     def one_step(carry, _):
-        ts, key = carry
+        ts, key, ret_stats, discounted = carry
         key, act_key = jax.random.split(key)
         obs = apply_stats(stats, ts.obs)
         mean, log_std = actor.apply(state.params["actor"], obs)
@@ -119,24 +136,33 @@ def rollout(cfg: PPOConfig, env: TrainEnv, state: PPOState) -> tuple[PPOState, T
         log_prob = gaussian_log_prob(action, mean, log_std)
         value = critic.apply(state.params["critic"], obs)
         nxt = jax.vmap(env.step)(ts, jnp.clip(action, -1.0, 1.0))
+        reward = nxt.reward * cfg.reward_scale
+        if cfg.normalize_reward:
+            done = jnp.maximum(nxt.terminated, nxt.truncated) > 0
+            reward, ret_stats, discounted = normalize_reward(
+                cfg.gamma, ret_stats, discounted, reward, done
+            )
         tr = Transition(
             ts.obs,
             action,
             log_prob,
             value,
-            nxt.reward * cfg.reward_scale,
+            reward,
             nxt.terminated,
             nxt.truncated,
             nxt.final_obs,
             nxt.done_return,
             nxt.done_length,
         )
-        return (nxt, key), tr
+        return (nxt, key, ret_stats, discounted), tr
 
-    (ts, key), traj = jax.lax.scan(
-        one_step, (state.env_state, state.key), None, length=cfg.rollout_steps
+    carry = (state.env_state, state.key, state.return_stats, state.discounted_return)
+    (ts, key, ret_stats, discounted), traj = jax.lax.scan(
+        one_step, carry, None, length=cfg.rollout_steps
     )
-    return state.replace(env_state=ts, key=key), traj
+    return state.replace(
+        env_state=ts, key=key, return_stats=ret_stats, discounted_return=discounted
+    ), traj
 
 
 def advantages_and_targets(
