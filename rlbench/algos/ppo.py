@@ -138,9 +138,8 @@ def rollout(cfg: PPOConfig, env: TrainEnv, state: PPOState) -> tuple[PPOState, T
         nxt = jax.vmap(env.step)(ts, jnp.clip(action, -1.0, 1.0))
         reward = nxt.reward * cfg.reward_scale
         if cfg.normalize_reward:
-            done = jnp.maximum(nxt.terminated, nxt.truncated) > 0
             reward, ret_stats, discounted = normalize_reward(
-                cfg.gamma, ret_stats, discounted, reward, done
+                cfg.gamma, ret_stats, discounted, reward, nxt.done > 0
             )
         tr = Transition(
             ts.obs,
