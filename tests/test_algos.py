@@ -295,10 +295,14 @@ def test_ppo_with_reward_normalisation_reports_raw_returns_and_learns():
     before any update differs), and the point mass still improves."""
     cfg = dataclasses.replace(PPO_CFG, normalize_reward=True)
     keys = jax.random.split(jax.random.PRNGKey(0), 2)
-    train_n = jax.jit(jax.vmap(ppo.make_train(cfg, ENV)))
-    train_p = jax.jit(jax.vmap(ppo.make_train(PPO_CFG, ENV)))
-    (_, m_n), (_, m_p) = train_n(keys), train_p(keys)
-    np.testing.assert_array_equal(m_n["return_mean"][:, 0], m_p["return_mean"][:, 0])
+    _, m_n = jax.jit(jax.vmap(ppo.make_train(cfg, ENV)))(keys)
+
+    def first_iteration(key):  # train's first iteration without normalisation, nothing more
+        return ppo.update(PPO_CFG, ENV, ppo.init(PPO_CFG, ENV, key), 0)[1]["return_mean"]
+
+    np.testing.assert_array_equal(
+        m_n["return_mean"][:, 0], jax.jit(jax.vmap(first_iteration))(keys)
+    )
     r = np.asarray(m_n["return_mean"])
     first, last = np.nanmean(r[:, :2]), np.nanmean(r[:, -3:])
     assert last > first + 10, (first, last)  # as test_learns_on_probe_task

@@ -77,7 +77,7 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(full_run, tmp_path):
     deadline = time.time() + 300
     while time.time() < deadline and proc.poll() is None:
         # a complete checkpoint: orbax writes under a temporary step_* name, then renames it
-        if checkpoint._steps(ckpt):
+        if checkpoint.exists(ckpt):
             break
         time.sleep(0.05)
     assert proc.poll() is None, "the run finished before it could be killed"
