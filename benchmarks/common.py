@@ -77,11 +77,7 @@ def add_overrides_argument(parser) -> None:
 def make_env(run_cfg):
     from rlbench import envs
 
-    e = run_cfg.env
-    return envs.TrainEnv(
-        envs.make(e.name, e.model, e.solver_iterations or None, e.ls_iterations or None),
-        e.episode_length,
-    )
+    return envs.from_config(run_cfg.env)
 
 
 def program_bytes(compiled) -> int | None:

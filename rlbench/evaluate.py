@@ -34,11 +34,7 @@ def load_run(run_dir: str):
 
     with open(os.path.join(run_dir, "config.yaml")) as f:
         run_cfg, algo_cfg = build_configs(yaml.safe_load(f))
-    e = run_cfg.env
-    env = envs.TrainEnv(
-        envs.make(e.name, e.model, e.solver_iterations or None, e.ls_iterations or None),
-        e.episode_length,
-    )
+    env = envs.from_config(run_cfg.env)
     mod = module_for(run_cfg.algo)
     like = jax.jit(over_seeds(lambda k: mod.init(algo_cfg, env, k)))(
         seed_keys(run_cfg.seed, run_cfg.seeds)

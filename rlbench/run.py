@@ -7,6 +7,7 @@ progress, checkpoints and atomically written results in the run directory.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import math
@@ -134,20 +135,15 @@ class _StopFlag:
 
 def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) -> dict:
     """Train every seed of one configuration and write the run directory. Returns the summary."""
-    import jax
-    import numpy as np
-
     from rlbench import checkpoint, envs, results
     from rlbench.algos import module_for
     from rlbench.config import ConfigError
     from rlbench.parallel import (
         SeedSharding,
-        device_memory_bytes,
         device_summary,
         is_main_process,
         over_seeds,
         seed_keys,
-        to_host,
     )
 
     try:
@@ -157,31 +153,11 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
     main_process = is_main_process()
     os.makedirs(run_dir, exist_ok=True)
     algo_mod = module_for(run_cfg.algo)
-    env_cfg = run_cfg.env
-    env = envs.TrainEnv(
-        envs.make(
-            env_cfg.name,
-            env_cfg.model,
-            env_cfg.solver_iterations or None,
-            env_cfg.ls_iterations or None,
-        ),
-        env_cfg.episode_length,
-    )
-    if run_cfg.algo == "sac":
-        seeds_per_device = run_cfg.seeds // placement.num_devices
-        need = algo_mod.memory_bytes(algo_cfg, env, seeds_per_device)
-        have = device_memory_bytes()
-        if have is not None and need > 0.9 * have:
-            per_seed = need / seeds_per_device
-            raise ConfigError(
-                f"seeds={run_cfg.seeds} x algo.buffer_size={algo_cfg.buffer_size} needs about "
-                f"{need / 2**30:.1f} GiB per device ({seeds_per_device} seeds on each of "
-                f"{placement.num_devices}) but a device has {have / 2**30:.1f} GiB; at most "
-                f"{int(0.9 * have // per_seed)} seeds per device fit at this buffer size"
-            )
+    env = envs.from_config(run_cfg.env)
+    check_memory(run_cfg, algo_cfg, algo_mod, env, placement.num_devices)
     device = {**device_summary(), "seed_devices": placement.num_devices}
     total_iters = algo_cfg.num_iterations
-    chunk = run_cfg.chunk_iterations or auto_chunk(total_iters)
+    env_cfg = run_cfg.env
     print(
         f"[rlbench] {run_cfg.algo} on {env_cfg.name} ({env_cfg.model} model): {run_cfg.seeds} seeds "
         f"x {total_iters * algo_cfg.steps_per_iteration:,} env steps on "
@@ -189,94 +165,188 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
         f"writing {run_dir}",
         file=sys.stderr,
     )
-    write = results.atomic_write if main_process else (lambda *a: None)
-    write(os.path.join(run_dir, "config.yaml"), config_yaml(run_cfg, algo_cfg))
+    outputs = _Outputs(run_dir, main_process, run_cfg.checkpoint_every)
+    outputs.write("config.yaml", config_yaml(run_cfg, algo_cfg))
 
     keys = placement.put(seed_keys(run_cfg.seed, run_cfg.seeds))
     init = placement.jit(over_seeds(lambda k: algo_mod.init(algo_cfg, env, k)))
     state = init(keys)
-    metrics: dict[str, np.ndarray] = {}
-    start = 0
-    wall = {"compile_seconds": 0.0, "run_seconds": 0.0}
+    run = _Progress(metrics={}, start=0, wall={"compile_seconds": 0.0, "run_seconds": 0.0})
     if resume:
-        state, metrics, start, wall = checkpoint.restore(os.path.join(run_dir, "checkpoint"), state)
+        state, run.metrics, run.start, run.wall = checkpoint.restore(
+            os.path.join(run_dir, "checkpoint"), state
+        )
         state = placement.put(state)
-        print(f"[rlbench] resumed at iteration {start}/{total_iters}", file=sys.stderr)
-
-    compiled = {}
-    # a resumed run's recorded wall-clock includes the earlier processes' seconds
-    compile_before = wall["compile_seconds"]
-
-    def chunk_fn(n):
-        if n not in compiled:
-            fn = placement.jit(
-                over_seeds(algo_mod.make_chunk(algo_cfg, env, n)), num_shared=1, donate=True
-            )
-            t0 = time.perf_counter()
-            compiled[n] = fn.lower(state, 0).compile()
-            wall["compile_seconds"] += time.perf_counter() - t0
-        return compiled[n]
-
-    flag = _StopFlag()
-    old_int = signal.signal(signal.SIGINT, flag)
-    old_term = signal.signal(signal.SIGTERM, flag)
+        print(f"[rlbench] resumed at iteration {run.start}/{total_iters}", file=sys.stderr)
+    chunks = _Chunks(placement, algo_mod.make_chunk, algo_cfg, env, run.wall)
     writer = _TensorBoard(run_dir, run_cfg.seeds if main_process else 0)
-    chunks_done = 0
     try:
-        while start < total_iters and not flag.stop:
-            n = min(chunk, total_iters - start)
-            fn = chunk_fn(n)
-            t0 = time.perf_counter()
-            state, m = fn(state, start)
-            m = to_host(jax.block_until_ready(m))
-            spent = time.perf_counter() - t0
-            # wall-clock at the end of each iteration, spread evenly over the chunk
-            m["wall_seconds"] = np.broadcast_to(
-                wall["run_seconds"] + spent * np.arange(1, n + 1) / n, m["env_steps"].shape
-            ).copy()
-            wall["run_seconds"] += spent
-            writer.add(m, start)
-            metrics = {
-                k: np.concatenate([metrics[k], v], 1) if k in metrics else v for k, v in m.items()
-            }
-            start += n
-            chunks_done += 1
-            if chunks_done == 1 and start < total_iters:
-                print(
-                    first_chunk_message(
-                        wall["compile_seconds"] - compile_before, spent, n, total_iters - start
-                    ),
-                    file=sys.stderr,
-                )
-            if main_process:
-                _progress(run_cfg, algo_cfg, start, total_iters, wall["run_seconds"])
-            write(
-                os.path.join(run_dir, "metrics.csv"),
-                results.metrics_csv(results.mask_diverged(metrics)),
-            )
-            last = start >= total_iters
-            every = run_cfg.checkpoint_every
-            if last or flag.stop or (every and chunks_done % every == 0):
-                checkpoint.save(os.path.join(run_dir, "checkpoint"), state, metrics, start, wall)
-                policy = to_host(algo_mod.policy_of(state))  # collective: every process
-                if main_process:
-                    results.write_policy(run_dir, policy)
+        with _stop_requests() as flag:
+            _train(state, run, chunks, outputs, writer, flag, run_cfg, algo_cfg, algo_mod.policy_of)
     finally:
-        signal.signal(signal.SIGINT, old_int)
-        signal.signal(signal.SIGTERM, old_term)
         writer.close()
     print(file=sys.stderr)
-    summary = _summary(run_cfg, algo_cfg, metrics, start, total_iters, wall, device, argv)
+    summary = _summary(
+        run_cfg, algo_cfg, run.metrics, run.start, total_iters, run.wall, device, argv
+    )
     if main_process:
         results.write_json(os.path.join(run_dir, "summary.json"), summary)
     print(
         f"[rlbench] final return {summary['final_return_mean']:.1f} ± "
         f"{summary['final_return_std']:.1f} over {run_cfg.seeds} seeds; "
-        f"{summary['env_steps_per_second']:,.0f} env steps/s; compile {wall['compile_seconds']:.1f} s, "
-        f"run {wall['run_seconds']:.1f} s",
+        f"{summary['env_steps_per_second']:,.0f} env steps/s; "
+        f"compile {run.wall['compile_seconds']:.1f} s, run {run.wall['run_seconds']:.1f} s",
         file=sys.stderr,
     )
     return summary
+
+
+def check_memory(run_cfg, algo_cfg, algo_mod, env, num_devices: int) -> None:
+    """Refuse, before anything compiles, a SAC run whose replay buffers and networks would not fit
+    in 90% of one device's memory, naming seeds, capacity and how many seeds would fit. Devices
+    that report no memory size (CPUs) are not checked; PPO keeps no buffer."""
+    from rlbench.config import ConfigError
+    from rlbench.parallel import device_memory_bytes
+
+    if run_cfg.algo != "sac":
+        return
+    seeds_per_device = run_cfg.seeds // num_devices
+    need = algo_mod.memory_bytes(algo_cfg, env, seeds_per_device)
+    have = device_memory_bytes()
+    if have is not None and need > 0.9 * have:
+        per_seed = need / seeds_per_device
+        raise ConfigError(
+            f"seeds={run_cfg.seeds} x algo.buffer_size={algo_cfg.buffer_size} needs about "
+            f"{need / 2**30:.1f} GiB per device ({seeds_per_device} seeds on each of "
+            f"{num_devices}) but a device has {have / 2**30:.1f} GiB; at most "
+            f"{int(0.9 * have // per_seed)} seeds per device fit at this buffer size"
+        )
+
+
+@dataclasses.dataclass
+class _Progress:
+    """Where a run stands: the metrics so far (``[seed, iteration]`` arrays), the next iteration,
+    and its compile and run seconds (a resumed run's include the earlier processes')."""
+
+    metrics: dict
+    start: int
+    wall: dict
+
+
+class _Chunks:
+    """One compiled program per chunk length (every chunk but perhaps the last has the same
+    length), compiled ahead of its first call with its seconds added to ``wall``."""
+
+    def __init__(self, placement, make_chunk, algo_cfg, env, wall: dict):
+        from rlbench.parallel import over_seeds
+
+        self._jit = lambda n: placement.jit(
+            over_seeds(make_chunk(algo_cfg, env, n)), num_shared=1, donate=True
+        )
+        self._compiled = {}
+        self._wall = wall
+
+    def __call__(self, state, start: int, n: int):
+        """Run iterations ``start .. start + n`` -> (state, host metrics ``[seed, n]``, seconds)."""
+        import jax
+
+        from rlbench.parallel import to_host
+
+        if n not in self._compiled:
+            t0 = time.perf_counter()
+            self._compiled[n] = self._jit(n).lower(state, 0).compile()
+            self._wall["compile_seconds"] += time.perf_counter() - t0
+        t0 = time.perf_counter()
+        state, m = self._compiled[n](state, start)
+        m = to_host(jax.block_until_ready(m))
+        return state, m, time.perf_counter() - t0
+
+
+@dataclasses.dataclass
+class _Outputs:
+    """The run directory's files. ``metrics.csv`` after every chunk; the checkpoint and
+    ``policy.msgpack`` after the last chunk, on a stop request and every ``checkpoint_every``
+    chunks. Only the main process writes files; every process takes part in a checkpoint."""
+
+    run_dir: str
+    main_process: bool
+    checkpoint_every: int
+
+    def write(self, name: str, text: str) -> None:
+        from rlbench import results
+
+        if self.main_process:
+            results.atomic_write(os.path.join(self.run_dir, name), text)
+
+    def after_chunk(self, state, run: _Progress, chunks_done: int, final: bool, policy_of):
+        from rlbench import checkpoint, results
+        from rlbench.parallel import to_host
+
+        self.write("metrics.csv", results.metrics_csv(results.mask_diverged(run.metrics)))
+        every = self.checkpoint_every
+        if final or (every and chunks_done % every == 0):
+            path = os.path.join(self.run_dir, "checkpoint")
+            checkpoint.save(path, state, run.metrics, run.start, run.wall)
+            policy = to_host(policy_of(state))  # collective: every process
+            if self.main_process:
+                results.write_policy(self.run_dir, policy)
+
+
+def _train(
+    state,
+    run: _Progress,
+    chunks: _Chunks,
+    outputs: _Outputs,
+    writer,
+    flag,
+    run_cfg,
+    algo_cfg,
+    policy_of,
+) -> None:
+    """The chunk loop: run, record and write chunks until the last iteration or a stop request,
+    updating ``run`` in place (the state is donated chunk to chunk and not returned)."""
+    import numpy as np
+
+    total = algo_cfg.num_iterations
+    chunk = run_cfg.chunk_iterations or auto_chunk(total)
+    compile_before = run.wall["compile_seconds"]
+    chunks_done = 0
+    while run.start < total and not flag.stop:
+        n = min(chunk, total - run.start)
+        state, m, spent = chunks(state, run.start, n)
+        # wall-clock at the end of each iteration, spread evenly over the chunk
+        m["wall_seconds"] = np.broadcast_to(
+            run.wall["run_seconds"] + spent * np.arange(1, n + 1) / n, m["env_steps"].shape
+        ).copy()
+        run.wall["run_seconds"] += spent
+        writer.add(m, run.start)
+        run.metrics = {
+            k: np.concatenate([run.metrics[k], v], 1) if k in run.metrics else v
+            for k, v in m.items()
+        }
+        run.start += n
+        chunks_done += 1
+        if chunks_done == 1 and run.start < total:
+            compile_s = run.wall["compile_seconds"] - compile_before
+            print(first_chunk_message(compile_s, spent, n, total - run.start), file=sys.stderr)
+        if outputs.main_process:
+            _progress(run_cfg, algo_cfg, run.start, total, run.wall["run_seconds"])
+        final = run.start >= total or flag.stop
+        outputs.after_chunk(state, run, chunks_done, final, policy_of)
+
+
+@contextlib.contextmanager
+def _stop_requests():
+    """A ``_StopFlag`` installed for SIGINT and SIGTERM while the block runs, the old handlers
+    restored afterwards."""
+    flag = _StopFlag()
+    old_int = signal.signal(signal.SIGINT, flag)
+    old_term = signal.signal(signal.SIGTERM, flag)
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGINT, old_int)
+        signal.signal(signal.SIGTERM, old_term)
 
 
 def config_yaml(run_cfg, algo_cfg) -> str:

@@ -38,6 +38,20 @@ def make(
     return MjxLocomotion(_SPECS[name], solver_iterations, ls_iterations)
 
 
+def from_config(env_cfg) -> TrainEnv:
+    """An ``EnvConfig`` -> its training environment: the model, its solver settings (0 keeps the
+    model file's) and the time limit."""
+    return TrainEnv(
+        make(
+            env_cfg.name,
+            env_cfg.model,
+            env_cfg.solver_iterations or None,
+            env_cfg.ls_iterations or None,
+        ),
+        env_cfg.episode_length,
+    )
+
+
 __all__ = [
     "ENV_NAMES",
     "STUDY_ENVS",
@@ -48,5 +62,6 @@ __all__ = [
     "BraxModelEnv",
     "TimeStep",
     "TrainEnv",
+    "from_config",
     "make",
 ]
