@@ -20,6 +20,10 @@ algo:
   ent_coef: 0.001
   max_grad_norm: 1.0
   learn_std: true
+  # 1.0 is what the GPU rows measured (2,155 +- 65 at 14.9M steps, every seed flipped onto its
+  # back). Session 15's CPU probe at 256 envs x 16 steps (1M steps, 2 seeds per setting) ran
+  # forward from 0.135 (5,110, 5,196) and not from 1.0 (1,411 flipped, 603 stationary): call G
+  # (benchmarks/runs_gpu_g.txt) tests 0.135 at this size before the preset changes.
   init_std: 1.0
   normalize_obs: true
   actor_hidden: [256, 256]
