@@ -185,14 +185,13 @@ def chunk_length(iterations: int, chunks: int) -> int:
 def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dict:
     import jax
 
+    from rlbench import envs
     from rlbench.algos import module_for
     from rlbench.parallel import over_seeds, seed_keys
     from rlbench.results import final_returns
 
     run_cfg, cfg = compose([*overrides, "seeds=1", f"total_steps={steps}"])
-    from benchmarks.common import make_env
-
-    env = make_env(run_cfg)
+    env = envs.from_config(run_cfg.env)
     if algo == "sac":
         from rlbench.algos.sac import target_entropy
 

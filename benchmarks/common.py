@@ -74,12 +74,6 @@ def add_overrides_argument(parser) -> None:
     )
 
 
-def make_env(run_cfg):
-    from rlbench import envs
-
-    return envs.from_config(run_cfg.env)
-
-
 def program_bytes(compiled) -> int | None:
     """Device memory one compiled program needs at its peak (arguments + outputs + temporaries,
     less what is donated), from XLA's own memory analysis; None where the backend gives none."""

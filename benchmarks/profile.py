@@ -37,7 +37,6 @@ from benchmarks.common import (  # noqa: E402
     add_overrides_argument,
     compose,
     environment_record,
-    make_env,
     print_table,
 )
 from benchmarks.seeds import PRESETS  # noqa: E402
@@ -271,11 +270,12 @@ def build_programs(label: str, seeds: int, reps: dict, extra: list[str] = ()):
     import jax
     import jax.numpy as jnp
 
+    from rlbench import envs
     from rlbench.algos import module_for
     from rlbench.parallel import over_seeds, seed_keys
 
     run_cfg, cfg = compose([*PRESETS[label], *extra, f"seeds={seeds}"])
-    env = make_env(run_cfg)
+    env = envs.from_config(run_cfg.env)
     mod = module_for(run_cfg.algo)
     keys = seed_keys(0, seeds)
     state0 = jax.jit(over_seeds(lambda k: mod.init(cfg, env, k)))(keys)

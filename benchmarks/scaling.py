@@ -28,18 +28,19 @@ if "--small" in sys.argv and "xla_force_host_platform_device_count" not in os.en
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from benchmarks.common import compose, environment_record, make_env, print_table  # noqa: E402
+from benchmarks.common import compose, environment_record, print_table  # noqa: E402
 from benchmarks.seeds import NO_EVAL, PRESETS  # noqa: E402
 
 
 def measure(label: str, devices: int, seeds: int, iterations: int, repeats: int) -> dict:
     import jax
 
+    from rlbench import envs
     from rlbench.algos import module_for
     from rlbench.parallel import SeedSharding, over_seeds, seed_keys
 
     run_cfg, cfg = compose([*PRESETS[label], f"seeds={seeds}", NO_EVAL])
-    env = make_env(run_cfg)
+    env = envs.from_config(run_cfg.env)
     mod = module_for(run_cfg.algo)
     placement = SeedSharding.create(devices, seeds)
     start = cfg.warmup_iterations if run_cfg.algo == "sac" else 0

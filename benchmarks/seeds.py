@@ -28,7 +28,6 @@ from benchmarks.common import (  # noqa: E402
     add_overrides_argument,
     compose,
     environment_record,
-    make_env,
     print_table,
     program_bytes,
     timed,
@@ -99,11 +98,12 @@ def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
     hydra overrides applied after the preset's (``--overrides``)."""
     import jax
 
+    from rlbench import envs
     from rlbench.algos import module_for
     from rlbench.parallel import over_seeds, seed_keys
 
     run_cfg, algo_cfg = compose([*PRESETS[label], *extra, f"seeds={seeds}", NO_EVAL])
-    env = make_env(run_cfg)
+    env = envs.from_config(run_cfg.env)
     mod = module_for(run_cfg.algo)
     start = algo_cfg.warmup_iterations if run_cfg.algo == "sac" else 0
     init = jax.jit(over_seeds(lambda k: mod.init(algo_cfg, env, k)))

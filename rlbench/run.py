@@ -165,13 +165,13 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
         f"writing {run_dir}",
         file=sys.stderr,
     )
-    outputs = _Outputs(run_dir, main_process, run_cfg.checkpoint_every)
+    outputs = _Outputs(run_dir, main_process, run_cfg.checkpoint_every, algo_mod.policy_of)
     outputs.write("config.yaml", config_yaml(run_cfg, algo_cfg))
 
     keys = placement.put(seed_keys(run_cfg.seed, run_cfg.seeds))
     init = placement.jit(over_seeds(lambda k: algo_mod.init(algo_cfg, env, k)))
     state = init(keys)
-    run = _Progress(metrics={}, start=0, wall={"compile_seconds": 0.0, "run_seconds": 0.0})
+    run = _RunRecord(metrics={}, start=0, wall={"compile_seconds": 0.0, "run_seconds": 0.0})
     if resume:
         state, run.metrics, run.start, run.wall = checkpoint.restore(
             os.path.join(run_dir, "checkpoint"), state
@@ -182,7 +182,7 @@ def execute(run_cfg, algo_cfg, run_dir: str, resume: bool = False, argv=None) ->
     writer = _TensorBoard(run_dir, run_cfg.seeds if main_process else 0)
     try:
         with _stop_requests() as flag:
-            _train(state, run, chunks, outputs, writer, flag, run_cfg, algo_cfg, algo_mod.policy_of)
+            _train(state, run, chunks, outputs, writer, flag, run_cfg, algo_cfg)
     finally:
         writer.close()
     print(file=sys.stderr)
@@ -224,7 +224,7 @@ def check_memory(run_cfg, algo_cfg, algo_mod, env, num_devices: int) -> None:
 
 
 @dataclasses.dataclass
-class _Progress:
+class _RunRecord:
     """Where a run stands: the metrics so far (``[seed, iteration]`` arrays), the next iteration,
     and its compile and run seconds (a resumed run's include the earlier processes')."""
 
@@ -271,6 +271,7 @@ class _Outputs:
     run_dir: str
     main_process: bool
     checkpoint_every: int
+    policy_of: object  # the algorithm's state -> acting parameters (policy.msgpack)
 
     def write(self, name: str, text: str) -> None:
         from rlbench import results
@@ -278,7 +279,7 @@ class _Outputs:
         if self.main_process:
             results.atomic_write(os.path.join(self.run_dir, name), text)
 
-    def after_chunk(self, state, run: _Progress, chunks_done: int, final: bool, policy_of):
+    def after_chunk(self, state, run: _RunRecord, chunks_done: int, final: bool):
         from rlbench import checkpoint, results
         from rlbench.parallel import to_host
 
@@ -287,21 +288,20 @@ class _Outputs:
         if final or (every and chunks_done % every == 0):
             path = os.path.join(self.run_dir, "checkpoint")
             checkpoint.save(path, state, run.metrics, run.start, run.wall)
-            policy = to_host(policy_of(state))  # collective: every process
+            policy = to_host(self.policy_of(state))  # collective: every process
             if self.main_process:
                 results.write_policy(self.run_dir, policy)
 
 
 def _train(
     state,
-    run: _Progress,
+    run: _RunRecord,
     chunks: _Chunks,
     outputs: _Outputs,
     writer,
     flag,
     run_cfg,
     algo_cfg,
-    policy_of,
 ) -> None:
     """The chunk loop: run, record and write chunks until the last iteration or a stop request,
     updating ``run`` in place (the state is donated chunk to chunk and not returned)."""
@@ -332,7 +332,7 @@ def _train(
         if outputs.main_process:
             _progress(run_cfg, algo_cfg, run.start, total, run.wall["run_seconds"])
         final = run.start >= total or flag.stop
-        outputs.after_chunk(state, run, chunks_done, final, policy_of)
+        outputs.after_chunk(state, run, chunks_done, final)
 
 
 @contextlib.contextmanager
