@@ -3,9 +3,9 @@
 # its returns choose the preset, and alone its wall-clock is the 5-minute target's; session 7's
 # std-1.0 run of the same program took 77 s to compile and 177 s to run on an H100), then the
 # study's base PPO on both environments at once (benchmarks/runs_gpu_s_ppo.txt, call S's first
-# phase) in the time left. Run again on the same warm machine to resume what a deadline stopped.
+# phase) if 280 s are left (its compile and run, and the 130 s margin). Run again on the same warm machine to resume what a deadline stopped.
 #   DEADLINE=585 bash benchmarks/gpu/call_u.sh
 . benchmarks/gpu/setup.sh
 grid_phase benchmarks/runs_gpu_g_solo.txt $(upto 330)
-[ $(left) -gt 200 ] && grid_phase benchmarks/runs_gpu_s_ppo.txt $(($(left) - 130))
+[ $(left) -gt 280 ] && grid_phase benchmarks/runs_gpu_s_ppo.txt $(($(left) - 130))
 python3 benchmarks/tables.py $OUT/*.json
