@@ -21,9 +21,9 @@ algo:
   max_grad_norm: 1.0
   learn_std: true
   # 1.0 is what the GPU rows measured (2,155 +- 65 at 14.9M steps, every seed flipped onto its
-  # back). Session 15's CPU probe at 256 envs x 16 steps (1M steps, 2 seeds per setting) ran
-  # forward from 0.135 (5,110, 5,196) and not from 1.0 (1,411 flipped, 603 stationary): call G
-  # (benchmarks/runs_gpu_g.txt) tests 0.135 at this size before the preset changes.
+  # back). The CPU probe of sessions 15 and 16 at 256 envs x 16 steps (1M steps) ran forward from
+  # 0.135 (five trials, 4,972 +- 505) and not from 1.0 (1,411 flipped, 603 stationary): call U
+  # (benchmarks/runs_gpu_g_solo.txt) tests 0.135 at this size before the preset changes.
   init_std: 1.0
   normalize_obs: true
   actor_hidden: [256, 256]
