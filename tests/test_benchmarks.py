@@ -47,22 +47,8 @@ def test_physics_solver_spec():
         parse_solver("four")
 
 
-@pytest.mark.parametrize("concurrent", [False, True])
-def test_grid_small(tmp_path, concurrent):
-    path = tmp_path / "grid.json"
-    _run(
-        [
-            os.path.join(ROOT, "benchmarks", "grid.py"),
-            "--small",
-            "--work",
-            str(tmp_path / "w"),
-            "--out",
-            str(path),
-        ]
-        + (["--concurrent", "--max-budget", "290"] if concurrent else []),
-        tmp_path,
-    )
-    record = json.loads(path.read_text())
+def _check_grid_record(record, concurrent):
+    """Both probe runs ran to completion, one after the other or at once, with their budgets."""
     assert record["concurrent"] is concurrent
     assert [r["label"] for r in record["runs"]] == ["probe_ppo", "probe_sac"]
     for r in record["runs"]:
@@ -71,11 +57,24 @@ def test_grid_small(tmp_path, concurrent):
         assert r["budget_seconds"] == (290 if concurrent else 300)
 
 
-def test_grid_second_call_keeps_and_resumes(tmp_path):
-    """A second grid call on the same work directory keeps a complete run and resumes one that an
-    earlier call's budget stopped (its summary says incomplete and its checkpoint is there)."""
+def test_grid_small_concurrent(tmp_path):
+    path = tmp_path / "grid.json"
+    grid = os.path.join(ROOT, "benchmarks", "grid.py")
+    _run(
+        [grid, "--small", "--work", str(tmp_path / "w"), "--out", str(path)]
+        + ["--concurrent", "--max-budget", "290"],
+        tmp_path,
+    )
+    _check_grid_record(json.loads(path.read_text()), concurrent=True)
+
+
+def test_grid_small_then_a_second_call_keeps_and_resumes(tmp_path):
+    """A sequential grid completes both runs; a second grid call on the same work directory keeps
+    a complete run and resumes one that an earlier call's budget stopped (its summary says
+    incomplete and its checkpoint is there)."""
     work, grid = tmp_path / "w", os.path.join(ROOT, "benchmarks", "grid.py")
     _run([grid, "--small", "--work", str(work), "--out", str(tmp_path / "a.json")], tmp_path)
+    _check_grid_record(json.loads((tmp_path / "a.json").read_text()), concurrent=False)
     # make probe_sac look like a run its budget cut off: incomplete summary, checkpoint kept
     summary_path = work / "probe_sac" / "summary.json"
     summary = json.loads(summary_path.read_text())
