@@ -61,8 +61,8 @@ def test_grid_small_concurrent(tmp_path):
     path = tmp_path / "grid.json"
     grid = os.path.join(ROOT, "benchmarks", "grid.py")
     _run(
-        [grid, "--small", "--work", str(tmp_path / "w"), "--out", str(path)]
-        + ["--concurrent", "--max-budget", "290"],
+        [grid, "--small", "--concurrent", "--max-budget", "290"]
+        + ["--work", str(tmp_path / "w"), "--out", str(path)],
         tmp_path,
     )
     _check_grid_record(json.loads(path.read_text()), concurrent=True)
@@ -74,7 +74,8 @@ def test_grid_small_then_a_second_call_keeps_and_resumes(tmp_path):
     incomplete and its checkpoint is there)."""
     work, grid = tmp_path / "w", os.path.join(ROOT, "benchmarks", "grid.py")
     _run([grid, "--small", "--work", str(work), "--out", str(tmp_path / "a.json")], tmp_path)
-    _check_grid_record(json.loads((tmp_path / "a.json").read_text()), concurrent=False)
+    first = json.loads((tmp_path / "a.json").read_text())
+    _check_grid_record(first, concurrent=False)
     # make probe_sac look like a run its budget cut off: incomplete summary, checkpoint kept
     summary_path = work / "probe_sac" / "summary.json"
     summary = json.loads(summary_path.read_text())
@@ -82,13 +83,13 @@ def test_grid_small_then_a_second_call_keeps_and_resumes(tmp_path):
     summary_path.write_text(json.dumps(summary))
     assert (work / "probe_sac" / "checkpoint").is_dir()
     _run([grid, "--small", "--work", str(work), "--out", str(tmp_path / "b.json")], tmp_path)
-    ppo, sac = json.loads((tmp_path / "b.json").read_text())["runs"]
+    second = json.loads((tmp_path / "b.json").read_text())
+    ppo, sac = second["runs"]
     assert ppo["earlier_call"] and ppo["summary"]["complete"] and "proc" not in ppo
     assert sac["resumed"] and sac["returncode"] == 0 and sac["summary"]["complete"]
     log = (work / "probe_sac.log").read_text()
     assert "resumed at iteration" in log and log.count("final return") == 2  # appended
     # the grid's wall-clock over both calls: the first ran both runs, the second only probe_sac
-    first, second = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
     assert [c["ran"] for c in second["calls"]] == [["probe_ppo", "probe_sac"], ["probe_sac"]]
     assert second["wall_seconds"] > 0 and first["wall_seconds"] > 0
     assert second["wall_seconds_all_calls"] == first["wall_seconds"] + second["wall_seconds"]
