@@ -179,6 +179,22 @@ def cost(runs: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def no_eval_note(runs: list[dict]) -> str:
+    """The sentence naming the runs whose final return is a training-episode mean, because they
+    stopped before their first deterministic evaluation ("" where every run has one)."""
+    missing = [
+        name(r)
+        for r in runs
+        if not np.isfinite(np.asarray(r["metrics"]["eval_return"], dtype=np.float64)).any()
+    ]
+    if not missing:
+        return ""
+    return (
+        " No evaluation ran in " + ", ".join(missing) + ": their final return is the last "
+        "training-episode mean."
+    )
+
+
 def gait_section(runs: list[dict], th: gaits.GaitThresholds) -> str:
     from rlbench.evaluate import rollouts
 
@@ -228,7 +244,8 @@ def write_report(
         "## Final returns",
         "",
         "Final return: each seed's last deterministic evaluation. IQM: interquartile mean over "
-        "seeds with a 95% stratified-bootstrap interval (Agarwal et al. 2021).",
+        "seeds with a 95% stratified-bootstrap interval (Agarwal et al. 2021)."
+        + no_eval_note(runs),
         "",
         table(runs),
         "",

@@ -154,3 +154,29 @@ def test_sac_against_each_ppo_run_of_its_environment_by_name():
     assert "| hopper | SAC (sac_hopper) > ppo (ppo_fast) | 1.00 [1.00, 1.00] |" in text
     assert "| hopper | SAC (sac_hopper) > ppo (ppo_strict) | 0.00 [0.00, 0.00] |" in text
     assert "ppo_hc" not in text
+
+
+def test_final_returns_without_an_evaluation_are_named_as_training_means():
+    """A run stopped before its first evaluation reports its last training-episode mean as the
+    final return, and the report's caption names it; runs that evaluated are not named."""
+    from rlbench.report import no_eval_note
+    from rlbench.results import final_returns
+
+    nan = np.nan
+    evaluated = {
+        "eval_return": np.array([[nan, 10.0, nan, 12.0]]),
+        "return_mean": np.array([[1.0, 2.0, 3.0, 4.0]]),
+    }
+    stopped = {
+        "eval_return": np.full((2, 4), nan),
+        "return_mean": np.array([[1.0, nan, 5.0, nan], [2.0, 6.0, nan, nan]]),
+    }
+    np.testing.assert_array_equal(final_returns(evaluated), [12.0])
+    np.testing.assert_array_equal(final_returns(stopped), [5.0, 6.0])
+    runs = [
+        {"dir": "/r/evaluated", "metrics": evaluated},
+        {"dir": "/r/stopped/", "metrics": stopped},
+    ]
+    note = no_eval_note(runs)
+    assert "stopped" in note and "evaluated" not in note and "training-episode mean" in note
+    assert no_eval_note(runs[:1]) == ""
