@@ -180,13 +180,9 @@ def cost(runs: list[dict]) -> str:
 
 
 def no_eval_note(runs: list[dict]) -> str:
-    """The sentence naming the runs whose final return is a training-episode mean, because they
-    stopped before their first deterministic evaluation ("" where every run has one)."""
-    missing = [
-        name(r)
-        for r in runs
-        if not np.isfinite(np.asarray(r["metrics"]["eval_return"], dtype=np.float64)).any()
-    ]
+    """The sentence naming the runs with a seed whose final return is a training-episode mean,
+    because it stopped before its first deterministic evaluation ("" where every seed has one)."""
+    missing = [name(r) for r in runs if not results.evaluated(r["metrics"]).all()]
     if not missing:
         return ""
     return (

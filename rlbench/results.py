@@ -120,13 +120,21 @@ def read_summary(run_dir: str) -> dict:
     return read_json(os.path.join(run_dir, "summary.json"))
 
 
+def evaluated(metrics: dict[str, np.ndarray]) -> np.ndarray:
+    """Per seed: whether any deterministic evaluation ran, i.e. whether ``final_returns`` is an
+    evaluation rather than the training-episode mean. [S] bool."""
+    ev = np.asarray(metrics["eval_return"], dtype=np.float64)
+    return np.isfinite(ev).any(axis=1)
+
+
 def final_returns(metrics: dict[str, np.ndarray]) -> np.ndarray:
     """Per seed: the last deterministic evaluation (the training return where none ran). [S]."""
     ev = np.asarray(metrics["eval_return"], dtype=np.float64)
+    has_eval = evaluated(metrics)
     out = []
     for s in range(ev.shape[0]):
-        finite = ev[s][np.isfinite(ev[s])]
-        if finite.size:
+        if has_eval[s]:
+            finite = ev[s][np.isfinite(ev[s])]
             out.append(finite[-1])
         else:
             tr = np.asarray(metrics["return_mean"][s], dtype=np.float64)

@@ -180,3 +180,7 @@ def test_final_returns_without_an_evaluation_are_named_as_training_means():
     note = no_eval_note(runs)
     assert "stopped" in note and "evaluated" not in note and "training-episode mean" in note
     assert no_eval_note(runs[:1]) == ""
+    # one seed evaluated and one not (the same rows as above, stacked): the run is named
+    mixed = {k: np.concatenate([evaluated[k], stopped[k][:1]]) for k in evaluated}
+    np.testing.assert_array_equal(final_returns(mixed), [12.0, 5.0])
+    assert "mixed" in no_eval_note([{"dir": "/r/mixed", "metrics": mixed}])
