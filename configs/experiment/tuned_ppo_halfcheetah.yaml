@@ -25,7 +25,8 @@ algo:
   # 0.135 (five trials, 4,972 +- 505) and not from 1.0 (1,411 flipped, 603 stationary): call U
   # (benchmarks/runs_gpu_g_solo.txt) tests 0.135 at this size before the preset changes. Session
   # 18 ran this preset from 0.135 on the CPU for 4.36M of its steps, one seed: 5,447, forward
-  # (runs/probe_ppo_hc_2048x16_std0.135_seed0_4.4m_cpu/); call U's 5 seeds decide.
+  # (runs/probe_ppo_hc_2048x16_std0.135_seed0_4.4m_cpu/); session 19 a second seed to 4.98M:
+  # 4,817, forward (..._seed1_5.0m_cpu/); call U's 5 seeds decide.
   init_std: 1.0
   normalize_obs: true
   actor_hidden: [256, 256]
