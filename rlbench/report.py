@@ -105,9 +105,18 @@ def curves(runs: list[dict], out_dir: str) -> list[str]:
                 ax.grid(alpha=0.3)
             # 100k, 1M: plain integers run into each other past 100,000 steps
             axes[1].xaxis.set_major_formatter(EngFormatter(sep=""))
-            axes[0].legend()
+        # one legend under the grid: inside an axis it covered the curves once three runs shared it
+        legend = {}  # label -> handle, over every axis: a run may lack one row's metric
+        for ax in grid[:, 1]:
+            for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+                legend.setdefault(label, handle)
+        handles, labels = list(legend.values()), list(legend)
+        columns = min(len(labels), 2) or 1
+        rows = -(-len(labels) // columns)
+        fig.legend(handles, labels, loc="lower center", ncol=columns, frameon=False)
+        bottom = (0.3 * rows + 0.15) / fig.get_figheight()
         fig.suptitle(f"{env}: mean ± std over seeds, thin lines are seeds")
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, bottom, 1, 1))
         path = os.path.join(out_dir, f"curves_{env}.png")
         fig.savefig(path, dpi=90)
         plt.close(fig)
