@@ -35,6 +35,7 @@ import json
 import os
 import sys
 import time
+from dataclasses import asdict
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -322,6 +323,8 @@ def main(argv=None):
         row = {
             "algo": algo,
             "env": run_cfg.env.name,
+            # solver limits included (the preset's own, or --overrides')
+            "env_config": asdict(run_cfg.env),
             "env_steps": mine["env_steps"],
             "brax_env_steps": theirs["env_steps"],
             "rlbench_total_s": mine["total_s"],

@@ -20,6 +20,7 @@ import statistics
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import asdict
 from functools import partial
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -142,10 +143,14 @@ def main(argv=None):
         "iterations": args.iterations,
         "overrides": args.overrides,
         "presets": {},
+        "envs": {},
     }
     rows = []
     for label in labels:
         header["presets"][label] = PRESETS[label]
+        # the environment each preset resolved to (solver limits included: the tuned presets cap
+        # them, so a record says what ran even where --overrides is empty)
+        header["envs"][label] = asdict(compose([*PRESETS[label], *args.overrides])[0].env)
         with ThreadPoolExecutor(max(1, args.compile_workers)) as pool:
             one_preset = partial(build, label, iterations=args.iterations, extra=args.overrides)
             built = list(pool.map(one_preset, seed_counts))

@@ -132,6 +132,9 @@ def test_seeds_small(tmp_path):
     out = _run([script, "--small", "--overrides", "algo.num_envs=2", "--out", str(path)], tmp_path)
     record = json.loads(path.read_text())
     assert record["overrides"] == ["algo.num_envs=2"]
+    # each preset's resolved environment is on record, solver limits included
+    assert record["envs"]["ppo_small"]["name"] == "pointmass"
+    assert set(record["envs"]["sac_small"]) >= {"solver_iterations", "ls_iterations"}
     rows = record["results"]
     assert [(r["preset"], r["seeds"]) for r in rows] == [
         ("ppo_small", 1),

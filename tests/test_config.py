@@ -53,6 +53,22 @@ def test_other_presets_build(name):
     configs([f"algo={algo}", f"experiment={name}"])
 
 
+@pytest.mark.parametrize(
+    "name",
+    ["tuned_ppo_hopper", "tuned_ppo_halfcheetah", "tuned_sac_hopper", "tuned_sac_halfcheetah"],
+)
+def test_tuned_presets_cap_the_solver_as_their_gpu_runs_did(name):
+    run, _ = configs([f"experiment={name}"])
+    assert (run.env.solver_iterations, run.env.ls_iterations) == (4, 8)
+    run, _ = configs([f"experiment={name}", "env.solver_iterations=0", "env.ls_iterations=0"])
+    assert (run.env.solver_iterations, run.env.ls_iterations) == (0, 0)  # the model file's
+
+
+def test_paper_presets_keep_the_model_files_solver():
+    run, _ = configs(["experiment=paper_sac_hopper"])
+    assert (run.env.solver_iterations, run.env.ls_iterations) == (0, 0)
+
+
 def test_overrides_reach_the_dataclasses():
     run, cfg = configs(["algo=ppo", "algo.gae_lambda=0.9", "seeds=3", "total_steps=65536"])
     assert cfg.gae_lambda == 0.9 and run.seeds == 3 and cfg.total_steps == 65536

@@ -9,6 +9,12 @@ seeds: 5
 # 456 iterations of 2,048 x 16 steps, what every GPU run of this preset trained for (the learning
 # rate anneals over them)
 total_steps: 14942208
+env:
+  # the constraint solver capped at 4 Newton and 8 line-search iterations, as in every GPU run of
+  # this preset (the model files leave MuJoCo's 100 and 50; README, "The constraint solver's
+  # limits": 3.1x to 4.7x faster per step on an H100)
+  solver_iterations: 4
+  ls_iterations: 8
 algo:
   num_envs: 2048
   rollout_steps: 16

@@ -7,6 +7,12 @@ defaults:
 
 seeds: 5
 total_steps: 5000000
+env:
+  # the constraint solver capped at 4 Newton and 8 line-search iterations, as in every GPU run of
+  # this preset (the model files leave MuJoCo's 100 and 50; README, "The constraint solver's
+  # limits": 3.1x to 4.7x faster per step on an H100)
+  solver_iterations: 4
+  ls_iterations: 8
 algo:
   num_envs: 128
   updates_per_step: 16
