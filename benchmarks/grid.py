@@ -29,9 +29,14 @@ from benchmarks.common import environment_record, print_table  # noqa: E402
 from rlbench import checkpoint  # noqa: E402
 from rlbench.results import atomic_write, read_summary  # noqa: E402
 
+# SAC on the probe task at CPU size: 1,000 warm-up steps and 64-wide networks (the study's 256-wide
+# ones cost a CPU a minute per run here), which still learns the probe task in 4,000 steps
+SMALL_SAC = ["total_steps=4000", "algo.warmup_steps=1000"]
+SMALL_SAC += ["algo.actor_hidden=[64,64]", "algo.critic_hidden=[64,64]"]
+
 SMALL_RUNS = [  # the probe task, so that CI checks the driver in seconds
     ("probe_ppo", 300, ["algo=ppo", "env=pointmass", "seeds=2", "total_steps=4096"]),
-    ("probe_sac", 300, ["algo=sac", "env=pointmass", "seeds=2", "total_steps=6000"]),
+    ("probe_sac", 300, ["algo=sac", "env=pointmass", "seeds=2", *SMALL_SAC]),
 ]
 
 

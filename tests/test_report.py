@@ -7,13 +7,14 @@ import sys
 import numpy as np
 import pytest
 
+from benchmarks.grid import SMALL_SAC
 from tests.test_run import run
 
 
 @pytest.fixture(scope="module")
 def two_runs(tmp_path_factory):
     dirs = []
-    for algo, extra in (("ppo", ["total_steps=4096"]), ("sac", ["total_steps=6000"])):
+    for algo, extra in (("ppo", ["total_steps=4096"]), ("sac", SMALL_SAC)):
         d = str(tmp_path_factory.mktemp(algo))
         out = run([f"algo={algo}", "env=pointmass", "seeds=3", *extra], d)
         assert out.returncode == 0, out.stderr[-2000:]
