@@ -33,7 +33,8 @@ algo:
   # 18 ran this preset from 0.135 on the CPU for 4.36M of its steps, one seed: 5,447, forward
   # (runs/probe_ppo_hc_2048x16_std0.135_seed0_4.4m_cpu/); session 19 a second seed to 4.98M:
   # 4,817, forward (..._seed1_5.0m_cpu/); session 21 a third to 3.15M: 4,684, forward
-  # (..._seed2_3.1m_cpu/); call U's 5 seeds decide.
+  # (..._seed2_3.1m_cpu/), which session 22 resumed to 6.88M: 5,861, forward
+  # (..._seed2_6.9m_cpu/); call U's 5 seeds decide.
   init_std: 1.0
   normalize_obs: true
   actor_hidden: [256, 256]
