@@ -1,5 +1,7 @@
 """Bad input fails before anything compiles, with a message naming the field and what is allowed."""
 
+import os
+
 import pytest
 from hydra import compose, initialize_config_dir
 from hydra.errors import HydraException
@@ -120,3 +122,18 @@ def test_unknown_groups_and_keys_are_refused_by_hydra(overrides):
     with pytest.raises((HydraException, OmegaConfBaseException)) as info:
         configs(overrides)
     assert overrides[0].split("=")[0] in str(info.value)
+
+
+def test_tuned_ppo_halfcheetah_starts_from_std_0135_and_its_std_1_runs_stay_reproducible():
+    _, cfg = configs(["experiment=tuned_ppo_halfcheetah"])
+    assert (cfg.init_std, cfg.learn_std) == (0.135, True)
+    # the GPU runs measured from std 1.0 before session 23 keep it in their run files
+    from benchmarks.grid import read_runs
+
+    here = os.path.dirname(__file__)
+    for name in ("runs_gpu_a.txt", "runs_gpu_c.txt", "runs_gpu_c_cap.txt"):
+        runs = read_runs(os.path.join(here, "..", "benchmarks", name))
+        rows = [r for r in runs if r[0].startswith("tuned_ppo_hal")]
+        assert rows, name
+        for _, _, overrides in rows:
+            assert configs(overrides)[1].init_std == 1.0, name

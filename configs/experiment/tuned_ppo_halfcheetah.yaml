@@ -26,16 +26,14 @@ algo:
   ent_coef: 0.001
   max_grad_norm: 1.0
   learn_std: true
-  # 1.0 is what the GPU rows measured (2,155 +- 65 at 14.9M steps, every seed flipped onto its
-  # back). The CPU probe of sessions 15 and 16 at 256 envs x 16 steps (1M steps) ran forward from
-  # 0.135 (five trials, 4,972 +- 505) and not from 1.0 (1,411 flipped, 603 stationary): call U
-  # (benchmarks/runs_gpu_g_solo.txt) tests 0.135 at this size before the preset changes. Session
-  # 18 ran this preset from 0.135 on the CPU for 4.36M of its steps, one seed: 5,447, forward
-  # (runs/probe_ppo_hc_2048x16_std0.135_seed0_4.4m_cpu/); session 19 a second seed to 4.98M:
-  # 4,817, forward (..._seed1_5.0m_cpu/); session 21 a third to 3.15M: 4,684, forward
-  # (..._seed2_3.1m_cpu/), which session 22 resumed to 6.88M: 5,861, forward
-  # (..._seed2_6.9m_cpu/); call U's 5 seeds decide.
-  init_std: 1.0
+  # 0.135 since session 23 (before: 1.0). From 1.0 the GPU run measured 2,155 +- 65 at 14.9M steps
+  # (runs_gpu_c_cap.txt, H100), every one of its 5 seeds flipped onto its back. From 0.135, on this
+  # preset otherwise unchanged, three CPU trials ran forward: 5,447 at 4.36M steps
+  # (runs/probe_ppo_hc_2048x16_std0.135_seed0_4.4m_cpu/), 4,817 at 4.98M (..._seed1_5.0m_cpu/) and
+  # 5,861 at 6.88M (..._seed2_6.9m_cpu/); at 256 envs x 16 steps (1M) five trials gave 4,972 +- 505
+  # against 1.0's 1,411 (flipped) and 603 (stationary). The 5 seeds x 14.9M on the GPU (call U,
+  # runs_gpu_g_solo.txt) are not measured yet.
+  init_std: 0.135
   normalize_obs: true
   actor_hidden: [256, 256]
   critic_hidden: [256, 256, 256]
