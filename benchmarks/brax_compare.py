@@ -256,7 +256,7 @@ BRAX_SAC_TEMPERATURE = ["algo.alpha_learning_rate=3e-4", "algo.target_entropy=-3
 
 PRESETS = {
     "ppo": ["experiment=tuned_ppo_halfcheetah", "algo.eval_every=50"],
-    "sac": ["experiment=tuned_sac_halfcheetah", *BRAX_SAC_TEMPERATURE],
+    "sac": ["experiment=brax_sac_halfcheetah", *BRAX_SAC_TEMPERATURE],
     "ppo_small": [
         "algo=ppo",
         "env=halfcheetah",

@@ -64,8 +64,11 @@ PRESETS = {
         "algo.log_every=640",
         "algo.warmup_steps=640",
     ],
+    # the Brax-like form (128 environments, 16 updates of 512 per step), which was the tuned SAC
+    # preset until session 23 and keeps this name so that earlier results read the same; the
+    # tuned preset is now the 64 x 64 form above (sac_study_x64)
     "sac_tuned": [
-        "experiment=tuned_sac_halfcheetah",
+        "experiment=brax_sac_halfcheetah",
         "algo.log_every=1280",
         "algo.warmup_steps=1280",
     ],

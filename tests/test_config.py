@@ -47,6 +47,8 @@ def test_every_paper_preset_builds_with_the_study_values(algo, env):
         "tuned_ppo_halfcheetah",
         "tuned_sac_hopper",
         "tuned_sac_halfcheetah",
+        "brax_sac_hopper",
+        "brax_sac_halfcheetah",
         "zoo_ppo_halfcheetah",
     ],
 )
@@ -57,7 +59,14 @@ def test_other_presets_build(name):
 
 @pytest.mark.parametrize(
     "name",
-    ["tuned_ppo_hopper", "tuned_ppo_halfcheetah", "tuned_sac_hopper", "tuned_sac_halfcheetah"],
+    [
+        "tuned_ppo_hopper",
+        "tuned_ppo_halfcheetah",
+        "tuned_sac_hopper",
+        "tuned_sac_halfcheetah",
+        "brax_sac_hopper",
+        "brax_sac_halfcheetah",
+    ],
 )
 def test_tuned_presets_cap_the_solver_as_their_gpu_runs_did(name):
     run, _ = configs([f"experiment={name}"])
@@ -137,3 +146,29 @@ def test_tuned_ppo_halfcheetah_starts_from_std_0135_and_its_std_1_runs_stay_repr
         assert rows, name
         for _, _, overrides in rows:
             assert configs(overrides)[1].init_std == 1.0, name
+
+
+@pytest.mark.parametrize(
+    "env,runs_file", [("halfcheetah", "runs_gpu_study.txt"), ("hopper", "runs_gpu_q.txt")]
+)
+def test_tuned_sac_presets_are_the_64x64_runs_the_gpu_measured(env, runs_file):
+    from benchmarks.grid import read_runs
+
+    path = os.path.join(os.path.dirname(__file__), "..", "benchmarks", runs_file)
+    [(_, _, overrides)] = [r for r in read_runs(path) if r[0] == f"paper_sac_{env}_x64_4x8"]
+    assert configs([f"experiment=tuned_sac_{env}"]) == configs(overrides)
+    run, cfg = configs([f"experiment=tuned_sac_{env}"])
+    assert (cfg.num_envs, cfg.updates_per_step, cfg.batch_size, cfg.learning_rate) == (
+        64,
+        64,
+        256,
+        3e-4,
+    )
+    # the Brax-like form keeps its own hyperparameters under its own name
+    _, brax = configs([f"experiment=brax_sac_{env}"])
+    assert (brax.num_envs, brax.updates_per_step, brax.batch_size, brax.learning_rate) == (
+        128,
+        16,
+        512,
+        6e-4,
+    )
