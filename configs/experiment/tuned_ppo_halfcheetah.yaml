@@ -28,9 +28,10 @@ algo:
   learn_std: true
   # 0.135 since session 23 (before: 1.0). From 1.0 the GPU run measured 2,155 +- 65 at 14.9M steps
   # (runs_gpu_c_cap.txt, H100), every one of its 5 seeds flipped onto its back. From 0.135, on this
-  # preset otherwise unchanged, three CPU trials ran forward: 5,447 at 4.36M steps
-  # (runs/probe_ppo_hc_2048x16_std0.135_seed0_4.4m_cpu/), 4,817 at 4.98M (..._seed1_5.0m_cpu/) and
-  # 5,861 at 6.88M (..._seed2_6.9m_cpu/); at 256 envs x 16 steps (1M) five trials gave 4,972 +- 505
+  # preset otherwise unchanged, five CPU trials ran forward: 5,447 at 4.36M steps
+  # (runs/probe_ppo_hc_2048x16_std0.135_seed0_4.4m_cpu/), 4,817 at 4.98M (..._seed1_5.0m_cpu/),
+  # 5,861 at 6.88M (..._seed2_6.9m_cpu/), then two more in one program 5,494 and 5,416 at 4.98M
+  # (..._seed3x2_5.0m_cpu/); at 256 envs x 16 steps (1M) five trials gave 4,972 +- 505
   # against 1.0's 1,411 (flipped) and 603 (stationary). The 5 seeds x 14.9M on the GPU (call U,
   # runs_gpu_g_solo.txt) are not measured yet.
   init_std: 0.135
