@@ -39,35 +39,31 @@ def test_every_paper_preset_builds_with_the_study_values(algo, env):
         assert cfg.minibatch_size == 2048 // 32
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        "quick",
-        "tuned_ppo_hopper",
-        "tuned_ppo_halfcheetah",
-        "tuned_sac_hopper",
-        "tuned_sac_halfcheetah",
-        "brax_sac_hopper",
-        "brax_sac_halfcheetah",
-        "zoo_ppo_halfcheetah",
-    ],
-)
+# the presets that cap the constraint solver, as every GPU run of them did
+SOLVER_CAPPED = [
+    "tuned_ppo_hopper",
+    "tuned_ppo_halfcheetah",
+    "tuned_sac_hopper",
+    "tuned_sac_halfcheetah",
+    "brax_sac_hopper",
+    "brax_sac_halfcheetah",
+]
+
+
+def gpu_runs(runs_file):
+    """``(label, budget, overrides)`` rows of a ``benchmarks/`` runs file, as grid.py reads them."""
+    from benchmarks.grid import read_runs
+
+    return read_runs(os.path.join(os.path.dirname(__file__), "..", "benchmarks", runs_file))
+
+
+@pytest.mark.parametrize("name", ["quick", *SOLVER_CAPPED, "zoo_ppo_halfcheetah"])
 def test_other_presets_build(name):
     algo = "sac" if "sac" in name else "ppo"
     configs([f"algo={algo}", f"experiment={name}"])
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        "tuned_ppo_hopper",
-        "tuned_ppo_halfcheetah",
-        "tuned_sac_hopper",
-        "tuned_sac_halfcheetah",
-        "brax_sac_hopper",
-        "brax_sac_halfcheetah",
-    ],
-)
+@pytest.mark.parametrize("name", SOLVER_CAPPED)
 def test_tuned_presets_cap_the_solver_as_their_gpu_runs_did(name):
     run, _ = configs([f"experiment={name}"])
     assert (run.env.solver_iterations, run.env.ls_iterations) == (4, 8)
@@ -137,12 +133,8 @@ def test_tuned_ppo_halfcheetah_starts_from_std_0135_and_its_std_1_runs_stay_repr
     _, cfg = configs(["experiment=tuned_ppo_halfcheetah"])
     assert (cfg.init_std, cfg.learn_std) == (0.135, True)
     # the GPU runs measured from std 1.0 before session 23 keep it in their run files
-    from benchmarks.grid import read_runs
-
-    here = os.path.dirname(__file__)
     for name in ("runs_gpu_a.txt", "runs_gpu_c.txt", "runs_gpu_c_cap.txt"):
-        runs = read_runs(os.path.join(here, "..", "benchmarks", name))
-        rows = [r for r in runs if r[0].startswith("tuned_ppo_hal")]
+        rows = [r for r in gpu_runs(name) if r[0].startswith("tuned_ppo_hal")]
         assert rows, name
         for _, _, overrides in rows:
             assert configs(overrides)[1].init_std == 1.0, name
@@ -152,12 +144,10 @@ def test_tuned_ppo_halfcheetah_starts_from_std_0135_and_its_std_1_runs_stay_repr
     "env,runs_file", [("halfcheetah", "runs_gpu_study.txt"), ("hopper", "runs_gpu_q.txt")]
 )
 def test_tuned_sac_presets_are_the_64x64_runs_the_gpu_measured(env, runs_file):
-    from benchmarks.grid import read_runs
-
-    path = os.path.join(os.path.dirname(__file__), "..", "benchmarks", runs_file)
-    [(_, _, overrides)] = [r for r in read_runs(path) if r[0] == f"paper_sac_{env}_x64_4x8"]
-    assert configs([f"experiment=tuned_sac_{env}"]) == configs(overrides)
-    run, cfg = configs([f"experiment=tuned_sac_{env}"])
+    [(_, _, overrides)] = [r for r in gpu_runs(runs_file) if r[0] == f"paper_sac_{env}_x64_4x8"]
+    tuned = configs([f"experiment=tuned_sac_{env}"])
+    assert tuned == configs(overrides)
+    cfg = tuned[1]
     assert (cfg.num_envs, cfg.updates_per_step, cfg.batch_size, cfg.learning_rate) == (
         64,
         64,
