@@ -4,9 +4,9 @@
 # environment step) with the samples collected from parallel environments, as the study grid
 # runs them. The tuned preset since session 23 (before: the 128-environment Brax-like form, now
 # experiment=brax_sac_halfcheetah, which stayed below the public returns at 1M steps).
-  # Measured on the GPU as the study grid's SAC HalfCheetah line (benchmarks/runs_gpu_study.txt,
-  # paper_sac_halfcheetah_x64_4x8; H200, sharing it with three runs): 10,635 +- 463 at 832k steps,
-  # above CleanRL's 9,635 +- 1,424 and SB3's 9,535 at 1M.
+# Measured on the GPU as the study grid's SAC HalfCheetah line (benchmarks/runs_gpu_study.txt,
+# paper_sac_halfcheetah_x64_4x8; H200, sharing it with three runs): 10,635 +- 463 at 832k steps,
+# above CleanRL's 9,635 +- 1,424 and SB3's 9,535 at 1M.
 defaults:
   - override /algo: sac
   - override /env: halfcheetah

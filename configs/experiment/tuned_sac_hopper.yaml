@@ -4,9 +4,9 @@
 # environment step) with the samples collected from parallel environments, as the study grid
 # runs them. The tuned preset since session 23 (before: the 128-environment Brax-like form, now
 # experiment=brax_sac_hopper, which stayed below the public returns at 1M steps).
-  # Measured on the GPU as call Q's SAC Hopper line (benchmarks/runs_gpu_q.txt,
-  # paper_sac_hopper_x64_4x8; H100, sharing it with the tuned PPO Hopper): 2,791 +- 809 at 832k
-  # steps, above SB3's 2,326 and CleanRL's 2,310 +- 343 at 1M; 1M itself not reached.
+# Measured on the GPU as call Q's SAC Hopper line (benchmarks/runs_gpu_q.txt,
+# paper_sac_hopper_x64_4x8; H100, sharing it with the tuned PPO Hopper): 2,791 +- 809 at 832k
+# steps, above SB3's 2,326 and CleanRL's 2,310 +- 343 at 1M; 1M itself not reached.
 defaults:
   - override /algo: sac
   - override /env: hopper
