@@ -78,7 +78,10 @@ def restore(directory: str, state_like):
     metrics = {k: np.asarray(v) for k, v in item["metrics"].items()}
     wall = {k: float(v) for k, v in item["wall"].items()}
     leaves, treedef = jax.tree.flatten(state_like)
-    restored = [item["state"].get(str(i), leaf) for i, leaf in enumerate(leaves)]
+    # a zero-size leaf was not saved; ``state_like`` may be abstract (jax.eval_shape), so rebuild it
+    restored = [
+        item["state"].get(str(i), np.zeros(leaf.shape, leaf.dtype)) for i, leaf in enumerate(leaves)
+    ]
     state = jax.tree.unflatten(treedef, [jax.numpy.asarray(x) for x in restored])
     return state, metrics, int(item["next_iteration"]), wall
 

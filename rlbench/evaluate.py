@@ -36,8 +36,10 @@ def load_run(run_dir: str):
         run_cfg, algo_cfg = build_configs(yaml.safe_load(f))
     env = envs.from_config(run_cfg.env)
     mod = module_for(run_cfg.algo)
-    like = jax.jit(over_seeds(lambda k: mod.init(algo_cfg, env, k)))(
-        seed_keys(run_cfg.seed, run_cfg.seeds)
+    # Only the state's structure, shapes and dtypes are needed to read the file into: trace the
+    # initialisation, do not compile and run it.
+    like = jax.eval_shape(
+        over_seeds(lambda k: mod.init(algo_cfg, env, k)), seed_keys(run_cfg.seed, run_cfg.seeds)
     )
     if os.path.exists(os.path.join(run_dir, results.POLICY_FILE)):
         policy = results.read_policy(run_dir, mod.policy_of(like))

@@ -14,6 +14,9 @@ from rlbench.envs import TrainEnv
 from rlbench.envs.probe import PointMass
 from rlbench.parallel import over_seeds, seed_keys
 
+# one worker trains each case once for all the tests that read it (pytest -n 2 --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("algos")
+
 ENV = TrainEnv(PointMass(), episode_length=50)
 
 PPO_CFG = PPOConfig(

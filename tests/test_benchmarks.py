@@ -57,6 +57,7 @@ def _check_grid_record(record, concurrent):
         assert r["budget_seconds"] == (290 if concurrent else 300)
 
 
+@pytest.mark.xdist_group("grid")  # one worker: the second compiles from the cache
 def test_grid_small_concurrent(tmp_path):
     path = tmp_path / "grid.json"
     grid = os.path.join(ROOT, "benchmarks", "grid.py")
@@ -68,6 +69,7 @@ def test_grid_small_concurrent(tmp_path):
     _check_grid_record(json.loads(path.read_text()), concurrent=True)
 
 
+@pytest.mark.xdist_group("grid")  # one worker: the second compiles from the cache
 def test_grid_small_then_a_second_call_keeps_and_resumes(tmp_path):
     """A sequential grid completes both runs; a second grid call on the same work directory keeps
     a complete run and resumes one that an earlier call's budget stopped (its summary says

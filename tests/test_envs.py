@@ -42,7 +42,8 @@ def test_parity_with_gymnasium(name, solver, x64):
     g = ref.unwrapped
     assert g.frame_skip == env.spec.frame_skip and np.isclose(g.dt, env.dt)
     g.reset(seed=3)
-    state = env.reset_to(jnp.asarray(g.data.qpos), jnp.asarray(g.data.qvel))
+    # jitted: run op by op, MJX's forward pass compiles hundreds of small programs (~45 s)
+    state = jax.jit(env.reset_to)(jnp.asarray(g.data.qpos), jnp.asarray(g.data.qvel))
     np.testing.assert_allclose(state.obs, g._get_obs(), atol=1e-12)
     assert state.obs.shape == g.observation_space.shape
     step = jax.jit(env.step)
@@ -80,6 +81,7 @@ def _hopper_done_after(hopper, qpos_edit, qvel_edit=None):
     return float(step(state, jnp.zeros(3)).done)
 
 
+@pytest.mark.xdist_group("hopper_step")  # one worker compiles the fixture's step for both tests
 def test_hopper_termination_conditions(hopper):
     assert _hopper_done_after(hopper, lambda q: None) == 0.0
     assert _hopper_done_after(hopper, lambda q: q.__setitem__(1, 0.6)) == 1.0  # torso below 0.7
@@ -123,9 +125,13 @@ def test_auto_reset_draws_a_fresh_state():
     assert not np.allclose(np.asarray(ts1.final_obs), starts[1])
 
 
+@pytest.mark.xdist_group("hopper_step")
 def test_info_terms_add_up_to_reward(hopper):
-    env, _, step = hopper
-    s = step(jax.jit(env.reset)(jax.random.key(0)), jnp.full(3, 0.5))
+    env, reset_to, step = hopper
+    s = step(
+        reset_to(jnp.asarray(env.mj_model.qpos0), jnp.zeros(env.mj_model.nv)),
+        jnp.full(3, 0.5, jnp.float32),  # not weakly typed: the same program as the test above
+    )
     m = s.metrics
     np.testing.assert_allclose(
         s.reward, m["forward_reward"] + m["healthy_reward"] - m["ctrl_cost"], rtol=1e-6

@@ -13,6 +13,9 @@ from rlbench.config import EnvConfig, PPOConfig, RunConfig
 from rlbench.parallel import over_seeds, seed_keys
 from rlbench.run import config_yaml
 
+# one worker builds the run and its Gymnasium comparison once for all tests (pytest -n 2 --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("evaluate")
+
 pytest.importorskip("gymnasium")
 
 

@@ -10,6 +10,9 @@ import pytest
 from benchmarks.grid import SMALL_SAC
 from tests.test_run import run
 
+# one worker builds the two runs once for both tests (pytest -n 2 --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("report")
+
 
 @pytest.fixture(scope="module")
 def two_runs(tmp_path_factory):

@@ -12,6 +12,9 @@ import pytest
 
 from rlbench import checkpoint, results
 
+# one worker runs the full run once for all its tests (pytest -n 2 --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("run")
+
 PPO = [
     "algo=ppo",
     "env=pointmass",
@@ -67,6 +70,28 @@ def test_a_run_leaves_every_output(full_run):
     m = results.read_metrics(d)
     assert m["return_mean"].shape == (2, 60)
     assert "cpu" in out.stderr and "env steps/s" in out.stderr  # device named, progress shown
+
+
+def test_the_policy_reads_the_same_from_the_checkpoint(full_run, tmp_path):
+    """Without policy.msgpack, evaluation reads the policy from the newest checkpoint, into a
+    state known only by its shapes (jax.eval_shape: nothing is compiled or run to read it)."""
+    import shutil
+
+    import jax
+    import numpy as np
+
+    from rlbench.evaluate import load_run
+
+    d, _ = full_run
+    only_ckpt = tmp_path / "only_checkpoint"
+    shutil.copytree(d, only_ckpt, ignore=shutil.ignore_patterns(results.POLICY_FILE))
+    assert not (only_ckpt / results.POLICY_FILE).exists()
+    from_file, from_ckpt = load_run(d)[3], load_run(str(only_ckpt))[3]
+    leaves = jax.tree.leaves(from_file)
+    assert leaves and len(leaves) == len(jax.tree.leaves(from_ckpt))
+    for a, b in zip(leaves, jax.tree.leaves(from_ckpt), strict=True):
+        assert a.shape[0] == 2  # [seeds, ...]
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
 
 
 def test_resume_after_sigkill_matches_an_uninterrupted_run(full_run, tmp_path):

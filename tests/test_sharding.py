@@ -8,6 +8,9 @@ import sys
 import numpy as np
 import pytest
 
+# one worker builds the module's 4-device run once for all its tests (pytest -n 2 --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("sharding")
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
