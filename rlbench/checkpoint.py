@@ -79,8 +79,11 @@ def restore(directory: str, state_like):
     wall = {k: float(v) for k, v in item["wall"].items()}
     leaves, treedef = jax.tree.flatten(state_like)
     # a zero-size leaf was not saved; ``state_like`` may be abstract (jax.eval_shape), so rebuild it
+    # (only those: a default built for every leaf would allocate a second buffer-sized array)
+    saved = item["state"]
     restored = [
-        item["state"].get(str(i), np.zeros(leaf.shape, leaf.dtype)) for i, leaf in enumerate(leaves)
+        saved[str(i)] if str(i) in saved else np.zeros(leaf.shape, leaf.dtype)
+        for i, leaf in enumerate(leaves)
     ]
     state = jax.tree.unflatten(treedef, [jax.numpy.asarray(x) for x in restored])
     return state, metrics, int(item["next_iteration"]), wall

@@ -70,15 +70,21 @@ def hopper():
     return env, jax.jit(env.reset_to), jax.jit(env.step)
 
 
-def _hopper_done_after(hopper, qpos_edit, qvel_edit=None):
-    env, reset_to, step = hopper
+def _hopper_state(hopper, qpos_edit=None, qvel_edit=None):
+    """The fixture's compiled reset from the model's qpos0 and zero velocity, edited in place."""
+    env, reset_to, _ = hopper
     qpos = np.array(env.mj_model.qpos0)
     qvel = np.zeros(env.mj_model.nv)
-    qpos_edit(qpos)
+    if qpos_edit:
+        qpos_edit(qpos)
     if qvel_edit:
         qvel_edit(qvel)
-    state = reset_to(jnp.asarray(qpos), jnp.asarray(qvel))
-    return float(step(state, jnp.zeros(3)).done)
+    return reset_to(jnp.asarray(qpos), jnp.asarray(qvel))
+
+
+def _hopper_done_after(hopper, qpos_edit, qvel_edit=None):
+    step = hopper[2]
+    return float(step(_hopper_state(hopper, qpos_edit, qvel_edit), jnp.zeros(3)).done)
 
 
 @pytest.mark.xdist_group("hopper_step")  # one worker compiles the fixture's step for both tests
@@ -127,11 +133,9 @@ def test_auto_reset_draws_a_fresh_state():
 
 @pytest.mark.xdist_group("hopper_step")
 def test_info_terms_add_up_to_reward(hopper):
-    env, reset_to, step = hopper
-    s = step(
-        reset_to(jnp.asarray(env.mj_model.qpos0), jnp.zeros(env.mj_model.nv)),
-        jnp.full(3, 0.5, jnp.float32),  # not weakly typed: the same program as the test above
-    )
+    env, _, step = hopper
+    # not weakly typed (jnp.full(3, 0.5) is): the same compiled step as the test above
+    s = step(_hopper_state(hopper), jnp.full(3, 0.5, jnp.float32))
     m = s.metrics
     np.testing.assert_allclose(
         s.reward, m["forward_reward"] + m["healthy_reward"] - m["ctrl_cost"], rtol=1e-6

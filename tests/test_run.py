@@ -88,8 +88,8 @@ def test_the_policy_reads_the_same_from_the_checkpoint(full_run, tmp_path):
     assert not (only_ckpt / results.POLICY_FILE).exists()
     from_file, from_ckpt = load_run(d)[3], load_run(str(only_ckpt))[3]
     leaves = jax.tree.leaves(from_file)
-    assert leaves and len(leaves) == len(jax.tree.leaves(from_ckpt))
-    for a, b in zip(leaves, jax.tree.leaves(from_ckpt), strict=True):
+    assert leaves
+    for a, b in zip(leaves, jax.tree.leaves(from_ckpt), strict=True):  # same number of leaves
         assert a.shape[0] == 2  # [seeds, ...]
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
 
