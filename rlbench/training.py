@@ -1,12 +1,14 @@
 """Pieces both algorithms share: the iteration scan with periodic evaluation, and evaluation.
 
-An algorithm supplies ``update(state, iteration) -> (state, metrics)`` (one logged iteration) and
-``act_deterministic(state, obs [N, D]) -> actions [N, A]``. Everything here is unbatched over seeds.
+An algorithm supplies ``update(cfg, env, state, iteration) -> (state, metrics)`` (one logged
+iteration) and ``act_deterministic(cfg, action_size, state, obs [N, D]) -> actions [N, A]``; its
+state record carries the seed's ``key``. Everything here is unbatched over seeds.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 
 import jax
 import jax.numpy as jnp
@@ -84,3 +86,29 @@ def scan_iterations(
         return state, metrics
 
     return jax.lax.scan(body, state, start + jnp.arange(num))
+
+
+def evaluate_state(act_deterministic: Callable, cfg, env: TrainEnv, state, iteration) -> jax.Array:
+    """The periodic evaluation of ``state`` at ``iteration``: fresh episodes from a key of its own."""
+    key = jax.random.fold_in(jax.random.fold_in(state.key, 0xE5A1), iteration)
+    act = partial(act_deterministic, cfg, env.action_size, state)
+    return evaluate(env, act, key, cfg.eval_episodes)
+
+
+def make_chunk(update: Callable, act_deterministic: Callable, cfg, env: TrainEnv, num: int):
+    """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations from ``start``."""
+    return lambda state, start: scan_iterations(
+        partial(update, cfg, env),
+        partial(evaluate_state, act_deterministic, cfg, env),
+        state,
+        start,
+        num,
+        cfg.eval_every,
+        cfg.num_iterations,
+    )
+
+
+def make_train(init: Callable, update: Callable, act_deterministic: Callable, cfg, env: TrainEnv):
+    """train(key) -> (final state, metrics with leaves [num_iterations]); ``init(cfg, env, key)``."""
+    chunk = make_chunk(update, act_deterministic, cfg, env, cfg.num_iterations)
+    return lambda key: chunk(init(cfg, env, key), 0)

@@ -14,12 +14,12 @@ import jax.numpy as jnp
 import optax
 from flax import struct
 
-from rlbench import ops
+from rlbench import ops, training
 from rlbench.config import PPOConfig
 from rlbench.envs import TimeStep, TrainEnv
 from rlbench.networks import GaussianPolicy, ValueNet
 from rlbench.normalize import RunningStats, apply_stats, init_stats, update_stats
-from rlbench.training import episode_stats, evaluate, scan_iterations
+from rlbench.training import episode_stats
 
 
 @struct.dataclass
@@ -295,30 +295,11 @@ def act_deterministic(cfg: PPOConfig, action_size: int, state: PPOState, obs: ja
     return act_policy(cfg, action_size, policy_of(state), obs)
 
 
-def evaluate_state(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration) -> jax.Array:
-    key = jax.random.fold_in(jax.random.fold_in(state.key, 0xE5A1), iteration)
-    act = partial(act_deterministic, cfg, env.action_size, state)
-    return evaluate(env, act, key, cfg.eval_episodes)
-
-
 def make_chunk(cfg: PPOConfig, env: TrainEnv, num: int):
     """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations from ``start``."""
-    return lambda state, start: scan_iterations(
-        partial(update, cfg, env),
-        partial(evaluate_state, cfg, env),
-        state,
-        start,
-        num,
-        cfg.eval_every,
-        cfg.num_iterations,
-    )
+    return training.make_chunk(update, act_deterministic, cfg, env, num)
 
 
 def make_train(cfg: PPOConfig, env: TrainEnv):
     """train(key) -> (final state, metrics with leaves [num_iterations])."""
-    chunk = make_chunk(cfg, env, cfg.num_iterations)
-
-    def train(key: jax.Array):
-        return chunk(init(cfg, env, key), 0)
-
-    return train
+    return training.make_train(init, update, act_deterministic, cfg, env)

@@ -15,12 +15,12 @@ import jax.numpy as jnp
 import optax
 from flax import struct
 
-from rlbench import ops
+from rlbench import ops, training
 from rlbench.buffer import ReplayBuffer, bytes_per_seed, init_buffer, insert, sample
 from rlbench.config import SACConfig
 from rlbench.envs import TimeStep, TrainEnv
 from rlbench.networks import TanhGaussianActor, TwinQ
-from rlbench.training import episode_stats, evaluate, scan_iterations
+from rlbench.training import episode_stats
 
 
 @struct.dataclass
@@ -337,29 +337,14 @@ def act_deterministic(cfg: SACConfig, action_size: int, state: SACState, obs: ja
     return act_policy(cfg, action_size, policy_of(state), obs)
 
 
-def evaluate_state(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> jax.Array:
-    key = jax.random.fold_in(jax.random.fold_in(state.key, 0xE5A1), iteration)
-    act = partial(act_deterministic, cfg, env.action_size, state)
-    return evaluate(env, act, key, cfg.eval_episodes)
-
-
 def make_chunk(cfg: SACConfig, env: TrainEnv, num: int):
-    """(state, start_iteration) -> (state, metrics [num])."""
-    return lambda state, start: scan_iterations(
-        partial(update, cfg, env),
-        partial(evaluate_state, cfg, env),
-        state,
-        start,
-        num,
-        cfg.eval_every,
-        cfg.num_iterations,
-    )
+    """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations from ``start``."""
+    return training.make_chunk(update, act_deterministic, cfg, env, num)
 
 
 def make_train(cfg: SACConfig, env: TrainEnv):
     """train(key) -> (final state, metrics with leaves [num_iterations])."""
-    chunk = make_chunk(cfg, env, cfg.num_iterations)
-    return lambda key: chunk(init(cfg, env, key), 0)
+    return training.make_train(init, update, act_deterministic, cfg, env)
 
 
 def memory_bytes(cfg: SACConfig, env: TrainEnv, seeds: int) -> int:
