@@ -2,11 +2,13 @@
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
 
+import jax
 import numpy as np
 import pytest
 
@@ -75,11 +77,6 @@ def test_a_run_leaves_every_output(full_run):
 def test_the_policy_reads_the_same_from_the_checkpoint(full_run, tmp_path):
     """Without policy.msgpack, evaluation reads the policy from the newest checkpoint, into a
     state known only by its shapes (jax.eval_shape: nothing is compiled or run to read it)."""
-    import shutil
-
-    import jax
-    import numpy as np
-
     from rlbench.evaluate import load_run
 
     d, _ = full_run
