@@ -62,14 +62,15 @@ def evaluate(
 
 def scan_iterations(
     update: Callable,
-    evaluate_state: Callable,
+    evaluate_at: Callable,
     state,
     start: jax.Array | int,
     num: int,
     eval_every: int,
     total: int,
 ):
-    """Run ``num`` iterations from iteration index ``start``; every ``eval_every``-th one (counting
+    """Run ``num`` iterations from iteration index ``start``: ``update(state, i) -> (state,
+    metrics)`` and ``evaluate_at(state, i) -> mean return``. Every ``eval_every``-th one (counting
     from 1) also evaluates, and so does the run's last (index ``total - 1``), so that a run's final
     evaluation is always of its final policy. Returns (state, metrics with leaves [num]). The
     iteration index is the scan's own input, not part of the seed-batched state, so under ``vmap``
@@ -79,7 +80,7 @@ def scan_iterations(
         state, metrics = update(state, i)
         metrics["eval_return"] = jax.lax.cond(
             ((i + 1) % eval_every == 0) | (i + 1 == total),
-            lambda s: evaluate_state(s, i).astype(jnp.float32),
+            lambda s: evaluate_at(s, i).astype(jnp.float32),
             lambda s: jnp.float32(jnp.nan),
             state,
         )
