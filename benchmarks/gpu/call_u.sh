@@ -7,6 +7,7 @@
 # and the 130 s margin). Run again on the same warm machine to resume what a deadline stopped.
 #   DEADLINE=585 bash benchmarks/gpu/call_u.sh
 . benchmarks/gpu/setup.sh
-grid_phase benchmarks/runs_gpu_g_solo.txt $(upto 330)
+# at most 330 s, and 130 s short of the deadline when a falling budget has cut DEADLINE below 460
+grid_phase benchmarks/runs_gpu_g_solo.txt $(($(upto 460) - 130))
 [ $(left) -gt 280 ] && grid_phase benchmarks/runs_gpu_s_ppo.txt $(($(left) - 130))
 python3 benchmarks/tables.py $OUT/*.json
