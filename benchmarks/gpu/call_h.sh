@@ -5,5 +5,5 @@
 # RUNS=FILE runs another runs file the same way; call I is the study's SAC preset at 64
 # environments per seed: RUNS=benchmarks/runs_gpu_i.txt DEADLINE=580 bash benchmarks/gpu/call_h.sh
 . benchmarks/gpu/setup.sh
-grid_phase "${RUNS:-benchmarks/runs_gpu_h.txt}" $(($(left) - 130))
+grid_phase "${RUNS:-benchmarks/runs_gpu_h.txt}"
 python3 benchmarks/tables.py $OUT/*.json

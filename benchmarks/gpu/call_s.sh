@@ -4,6 +4,6 @@
 # same warm machine; grid.py keeps finished runs and resumes the others from their checkpoints.
 #   DEADLINE=580 bash benchmarks/gpu/call_s.sh     (then DEADLINE=500 for the next calls)
 . benchmarks/gpu/setup.sh
-grid_phase benchmarks/runs_gpu_s_ppo.txt $(upto 300)
-[ $(left) -gt 250 ] && grid_phase benchmarks/runs_gpu_s_sac.txt $(($(left) - 130))
+grid_phase benchmarks/runs_gpu_s_ppo.txt 300
+[ $(left) -gt 250 ] && grid_phase benchmarks/runs_gpu_s_sac.txt
 python3 benchmarks/tables.py $OUT/*.json

@@ -7,7 +7,6 @@
 # and the 130 s margin). Run again on the same warm machine to resume what a deadline stopped.
 #   DEADLINE=585 bash benchmarks/gpu/call_u.sh
 . benchmarks/gpu/setup.sh
-# at most 330 s, and 130 s short of the deadline when a falling budget has cut DEADLINE below 460
-grid_phase benchmarks/runs_gpu_g_solo.txt $(($(upto 460) - 130))
-[ $(left) -gt 280 ] && grid_phase benchmarks/runs_gpu_s_ppo.txt $(($(left) - 130))
+grid_phase benchmarks/runs_gpu_g_solo.txt 330
+[ $(left) -gt 280 ] && grid_phase benchmarks/runs_gpu_s_ppo.txt
 python3 benchmarks/tables.py $OUT/*.json
