@@ -25,15 +25,15 @@ nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv
 END=${DEADLINE:-585}
 left() { echo $((END - SECONDS)); }
 upto() { echo $(($(left) < $1 ? $(left) : $1)); }  # the smaller of $1 and the time left
-# grid_phase RUNS_FILE [MAX_S]: every run of a runs file at once (grid.py --concurrent), each for
-# at most MAX_S seconds and never later than 130 s before the deadline, in /tmp/grid_<file's
-# name>, so that a later call on the same warm machine resumes them; writes $OUT/grid_<x>.json
-# and $OUT/runs_<x>.tgz for runs_gpu_<x>.txt. JAX's
-# persistent compilation cache on the machine's disk lets a resumed run load its compiled program
-# instead of compiling it again (on this CPU a one-seed PPO run's compile fell from 116 s to 32 s
-# on its second start). The 130 s before the deadline are kept whatever MAX_S: a run finishes its
-# chunk and checkpoint after SIGTERM (grid.py allows 90 s), then the archive (at 60 s session 13's
-# first study-grid call ran into the device's 10-minute limit before it wrote its record).
+# grid_phase RUNS_FILE [MAX_S]: every run of a runs file at once (grid.py --concurrent), each for at
+# most MAX_S seconds and never later than 130 s before the deadline, in /tmp/grid_<file's name>, so
+# that a later call on the same warm machine resumes them; writes $OUT/grid_<x>.json and
+# $OUT/runs_<x>.tgz for runs_gpu_<x>.txt. JAX's persistent compilation cache on the machine's disk
+# lets a resumed run load its compiled program instead of compiling it again (on this CPU a one-seed
+# PPO run's compile fell from 116 s to 32 s on its second start). The 130 s before the deadline are
+# kept whatever MAX_S: a run finishes its chunk and checkpoint after SIGTERM (grid.py allows 90 s),
+# then the archive (at 60 s session 13's first study-grid call ran into the device's 10-minute limit
+# before it wrote its record).
 grid_phase() {
   local base work budget=$(($(left) - 130))
   [ -n "$2" ] && [ "$2" -lt $budget ] && budget=$2
