@@ -29,6 +29,7 @@ import statistics
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from functools import partial
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -49,135 +50,230 @@ def _acc(tree):
     return sum(jnp.sum(x.astype(jnp.float32)) for x in jax.tree.leaves(tree))
 
 
-def sac_phases(cfg, env) -> dict:
-    """name -> (one-seed step (state, acc) -> (state, acc), calls of it per vectorised env step)."""
+@dataclass(frozen=True)
+class SacProbe:
+    """What every SAC phase below reads besides its (state, acc) carry: the config, the
+    environment, the algorithm's own networks and optimiser, and the one-Q critic of the ablation.
+    Each phase is a one-seed step (probe, state, acc) -> (state, acc); ``acc`` is a float32 scalar
+    running sum of the phase's outputs, so XLA cannot drop the work."""
+
+    cfg: object
+    env: object
+    actor: object
+    critic: object
+    single: object
+    tx: object
+
+    @property
+    def a_size(self) -> int:
+        return self.env.action_size
+
+
+def _keyed(state):
+    """state -> (state with its key advanced, a fresh subkey)."""
+    import jax
+
+    key, sub = jax.random.split(state.key)
+    return state.replace(key=key), sub
+
+
+def _batch_of(p: SacProbe, state):
+    """A fixed minibatch of [batch_size, ...] rows (not timed as sampling): the buffer's first rows,
+    environment column 0."""
+    import jax
+
+    return jax.tree.map(lambda x: x[: p.cfg.batch_size, 0], state.buffer.data)
+
+
+def _sac_env_step(p: SacProbe, state, acc):
+    """One vectorised step of the num_envs environments under uniform random [E, A] actions."""
+    import jax
+
+    state, k = _keyed(state)
+    action = jax.random.uniform(k, (p.cfg.num_envs, p.a_size), minval=-1, maxval=1)
+    nxt = jax.vmap(p.env.step)(state.env_state, action)
+    return state.replace(env_state=nxt), acc + nxt.reward.sum()
+
+
+def _sac_acting(p: SacProbe, state, acc):
+    """The policy's tanh-Gaussian sample and log-probability for the [E, obs] observations."""
+    from rlbench.algos import sac
+
+    state, k = _keyed(state)
+    a, lp = sac.sample_action(p.actor, state.actor_params, state.env_state.obs, k)
+    return state, acc + a.sum() + lp.sum()
+
+
+def _sac_buffer_insert(p: SacProbe, state, acc):
+    """One [E]-row write into the circular replay buffer."""
+    import jax.numpy as jnp
+
+    from rlbench.algos import sac
+    from rlbench.buffer import insert
+
+    ts = state.env_state
+    row = sac.transition_row(ts, ts, jnp.zeros((p.cfg.num_envs, p.a_size)) + acc, ts.reward)
+    buf = insert(state.buffer, row)
+    return state.replace(buffer=buf), acc + buf.position
+
+
+def _sac_buffer_sample(p: SacProbe, state, acc):
+    """One uniform [batch_size] sample of the written rows."""
+    from rlbench.buffer import sample
+
+    state, k = _keyed(state)
+    return state, acc + _acc(sample(state.buffer, k, p.cfg.batch_size))
+
+
+def _sac_critic_update(p: SacProbe, state, acc):
+    """One Adam step of the twin critics on the fixed minibatch."""
+    import jax
+    import optax
+
+    from rlbench.algos import sac
+
+    state, k = _keyed(state)
+    loss_fn = partial(sac.critic_loss, p.cfg, p.a_size)
+    (loss, _), grads = jax.value_and_grad(loss_fn, has_aux=True)(
+        state.critic_params, state, _batch_of(p, state), k
+    )
+    updates, opt = p.tx.update(grads, state.critic_opt, state.critic_params)
+    params = optax.apply_updates(state.critic_params, updates)
+    return state.replace(critic_params=params, critic_opt=opt), acc + loss
+
+
+def _single_q_loss(p: SacProbe, state, params, batch, key):
+    """The ablation's soft Bellman loss (scalar) with one Q network and its target copy."""
+    import jax
+    import jax.numpy as jnp
+
+    from rlbench.algos import sac
+
+    cfg = p.cfg
+    next_a, next_lp = sac.sample_action(p.actor, state.actor_params, batch["next_obs"], key)
+    nq = p.single.apply(params["target"], batch["next_obs"], next_a)[0]
+    target = batch["reward"] + cfg.gamma * (1 - batch["terminated"]) * (
+        nq - jnp.exp(state.log_alpha) * next_lp
+    )
+    q = p.single.apply(params["online"], batch["obs"], batch["action"])[0]
+    return jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)))
+
+
+def _sac_single_critic_update(p: SacProbe, carry, acc):
+    """Ablation: the critic update with one Q network; carry (state, params, opt state)."""
     import jax
     import jax.numpy as jnp
     import optax
 
-    from rlbench import ops
+    state, params, opt = carry
+    state, k = _keyed(state)
+    loss, grads = jax.value_and_grad(partial(_single_q_loss, p, state))(
+        params, _batch_of(p, state), k
+    )
+    grads = {"online": grads["online"], "target": jax.tree.map(jnp.zeros_like, grads["target"])}
+    updates, opt = p.tx.update(grads, opt, params)
+    return (state, optax.apply_updates(params, updates), opt), acc + loss
+
+
+def _no_entropy_actor_loss(p: SacProbe, params, state, obs, key):
+    """Ablation: -min Q at the deterministic tanh(mean) action of the [B, obs] batch, no entropy
+    term and no log-probability; (loss, [B] zeros) like ``sac.actor_loss``."""
+    import jax.numpy as jnp
+
+    mean, _ = p.actor.apply(params, obs)
+    q = p.critic.apply(state.critic_params, obs, jnp.tanh(mean))
+    return -jnp.min(q, axis=0).mean(), jnp.zeros(obs.shape[0])
+
+
+def _sac_actor_update(p: SacProbe, state, acc, entropy=True):
+    """One Adam step of the actor on the fixed minibatch's observations (``entropy=False``: the
+    no-entropy ablation)."""
+    import jax
+    import optax
+
     from rlbench.algos import sac
-    from rlbench.buffer import insert, sample
+
+    state, k = _keyed(state)
+    obs = _batch_of(p, state)["obs"]
+    if entropy:
+        loss_fn = partial(sac.actor_loss, p.cfg, p.a_size)
+    else:
+        loss_fn = partial(_no_entropy_actor_loss, p)
+    (loss, _), grads = jax.value_and_grad(loss_fn, has_aux=True)(state.actor_params, state, obs, k)
+    updates, opt = p.tx.update(grads, state.actor_opt, state.actor_params)
+    params = optax.apply_updates(state.actor_params, updates)
+    return state.replace(actor_params=params, actor_opt=opt), acc + loss
+
+
+def _sac_temperature_update(p: SacProbe, state, acc):
+    """One Adam step of log alpha toward the target entropy, with a [B] stand-in for log pi."""
+    import jax
+    import optax
+
+    from rlbench.algos import sac
+
+    lp = _batch_of(p, state)["reward"] + acc * 0
+    target = sac.target_entropy(p.cfg, p.a_size)
+    g = jax.grad(sac.alpha_loss)(state.log_alpha, lp, target)
+    updates, opt = sac.temperature_optimizer(p.cfg).update(g, state.alpha_opt, state.log_alpha)
+    la = optax.apply_updates(state.log_alpha, updates)
+    return state.replace(log_alpha=la, alpha_opt=opt), acc + la
+
+
+def _sac_target_update(p: SacProbe, state, acc):
+    """One Polyak update of the target critics."""
+    from rlbench import ops
+
+    t = ops.soft_update(state.target_critic_params, state.critic_params, p.cfg.tau)
+    return state.replace(target_critic_params=t), acc + _acc(t) * 0 + 1.0
+
+
+def _sac_gradient_update(p: SacProbe, state, acc):
+    """The algorithm's whole update: sample, critic, actor, temperature, target."""
+    from rlbench.algos import sac
+
+    state, m = sac.gradient_update(p.cfg, p.a_size, state)
+    return state, acc + m["critic_loss"]
+
+
+def _sac_whole_step(p: SacProbe, state, acc):
+    """What one vectorised environment step of training costs: the step, then its
+    updates_per_step gradient updates."""
+    import jax
+
+    from rlbench.algos import sac
+
+    state, _ = sac.env_step(p.cfg, p.env, state, random_actions=False)
+    update = partial(sac.gradient_update, p.cfg, p.a_size)
+    state, m = jax.lax.scan(update, state, None, length=p.cfg.updates_per_step)
+    return state, acc + m["critic_loss"].sum()
+
+
+def sac_phases(cfg, env) -> tuple[dict, object]:
+    """(name -> (one-seed step (state, acc) -> (state, acc), calls of it per vectorised env step),
+    the ablation's one-Q critic module)."""
+    from rlbench.algos import sac
     from rlbench.networks import TwinQ
 
-    a_size = env.action_size
-    tx = sac.optimizer(cfg)
-    actor, _ = sac.networks(cfg, a_size)
-    U = cfg.updates_per_step
-
-    def keyed(state):
-        key, sub = jax.random.split(state.key)
-        return state.replace(key=key), sub
-
-    def env_step(state, acc):
-        state, k = keyed(state)
-        action = jax.random.uniform(k, (cfg.num_envs, a_size), minval=-1, maxval=1)
-        nxt = jax.vmap(env.step)(state.env_state, action)
-        return state.replace(env_state=nxt), acc + nxt.reward.sum()
-
-    def acting(state, acc):
-        state, k = keyed(state)
-        a, lp = sac.sample_action(actor, state.actor_params, state.env_state.obs, k)
-        return state, acc + a.sum() + lp.sum()
-
-    def buffer_insert(state, acc):
-        ts = state.env_state
-        row = sac.transition_row(ts, ts, jnp.zeros((cfg.num_envs, a_size)) + acc, ts.reward)
-        buf = insert(state.buffer, row)
-        return state.replace(buffer=buf), acc + buf.position
-
-    def buffer_sample(state, acc):
-        state, k = keyed(state)
-        return state, acc + _acc(sample(state.buffer, k, cfg.batch_size))
-
-    def batch_of(state):
-        # a fixed minibatch (not timed as sampling): the first rows of the buffer
-        return jax.tree.map(lambda x: x[: cfg.batch_size, 0], state.buffer.data)
-
-    def critic_update(state, acc):
-        state, k = keyed(state)
-        (loss, _), grads = jax.value_and_grad(partial(sac.critic_loss, cfg, a_size), has_aux=True)(
-            state.critic_params, state, batch_of(state), k
-        )
-        updates, opt = tx.update(grads, state.critic_opt, state.critic_params)
-        params = optax.apply_updates(state.critic_params, updates)
-        return state.replace(critic_params=params, critic_opt=opt), acc + loss
-
+    actor, critic = sac.networks(cfg, env.action_size)
     single = TwinQ(cfg.critic_hidden, cfg.activation, num=1)
-
-    def single_critic_update(carry, acc):
-        """Ablation: the same update with one Q network; carry (state, params, opt state)."""
-        state, params, opt = carry
-        state, k = keyed(state)
-
-        def loss_fn(params, batch, key):
-            next_a, next_lp = sac.sample_action(actor, state.actor_params, batch["next_obs"], key)
-            nq = single.apply(params["target"], batch["next_obs"], next_a)[0]
-            target = batch["reward"] + cfg.gamma * (1 - batch["terminated"]) * (
-                nq - jnp.exp(state.log_alpha) * next_lp
-            )
-            q = single.apply(params["online"], batch["obs"], batch["action"])[0]
-            return jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)))
-
-        loss, grads = jax.value_and_grad(loss_fn)(params, batch_of(state), k)
-        grads = {"online": grads["online"], "target": jax.tree.map(jnp.zeros_like, grads["target"])}
-        updates, opt = tx.update(grads, opt, params)
-        return (state, optax.apply_updates(params, updates), opt), acc + loss
-
-    def actor_update(state, acc, entropy=True):
-        state, k = keyed(state)
-        obs = batch_of(state)["obs"]
-        if entropy:
-            loss_fn = partial(sac.actor_loss, cfg, a_size)
-        else:  # ablation: no entropy term, no log-probability, a deterministic tanh(mean) action
-
-            def loss_fn(params, st, obs, key):
-                mean, _ = actor.apply(params, obs)
-                q = sac.networks(cfg, a_size)[1].apply(st.critic_params, obs, jnp.tanh(mean))
-                return -jnp.min(q, axis=0).mean(), jnp.zeros(obs.shape[0])
-
-        (loss, _), grads = jax.value_and_grad(loss_fn, has_aux=True)(
-            state.actor_params, state, obs, k
-        )
-        updates, opt = tx.update(grads, state.actor_opt, state.actor_params)
-        params = optax.apply_updates(state.actor_params, updates)
-        return state.replace(actor_params=params, actor_opt=opt), acc + loss
-
-    def temperature_update(state, acc):
-        lp = batch_of(state)["reward"] + acc * 0  # a [B] stand-in for log pi
-        target = sac.target_entropy(cfg, a_size)
-        g = jax.grad(sac.alpha_loss)(state.log_alpha, lp, target)
-        updates, opt = sac.temperature_optimizer(cfg).update(g, state.alpha_opt, state.log_alpha)
-        la = optax.apply_updates(state.log_alpha, updates)
-        return state.replace(log_alpha=la, alpha_opt=opt), acc + la
-
-    def target_update(state, acc):
-        t = ops.soft_update(state.target_critic_params, state.critic_params, cfg.tau)
-        return state.replace(target_critic_params=t), acc + _acc(t) * 0 + 1.0
-
-    def gradient_update(state, acc):
-        state, m = sac.gradient_update(cfg, a_size, state)
-        return state, acc + m["critic_loss"]
-
-    def whole_step(state, acc):  # what one vectorised environment step of training costs
-        state, _ = sac.env_step(cfg, env, state, random_actions=False)
-        state, m = jax.lax.scan(partial(sac.gradient_update, cfg, a_size), state, None, length=U)
-        return state, acc + m["critic_loss"].sum()
-
-    return {
-        "env step": (env_step, 1),
-        "acting (policy sample)": (acting, 1),
-        "buffer insert": (buffer_insert, 1),
-        "buffer sample": (buffer_sample, U),
-        "critic update (twin Q)": (critic_update, U),
-        "actor update": (actor_update, U),
-        "temperature update": (temperature_update, U),
-        "target update": (target_update, U),
-        "ablation: critic update, one Q": (single_critic_update, U),
-        "ablation: actor update, no entropy": (partial(actor_update, entropy=False), U),
-        "whole update (sample+critic+actor+alpha+target)": (gradient_update, U),
-        "WHOLE STEP": (whole_step, 1),
-    }, single
+    p = SacProbe(cfg, env, actor, critic, single, sac.optimizer(cfg))
+    U = cfg.updates_per_step
+    phases = {
+        "env step": (_sac_env_step, 1),
+        "acting (policy sample)": (_sac_acting, 1),
+        "buffer insert": (_sac_buffer_insert, 1),
+        "buffer sample": (_sac_buffer_sample, U),
+        "critic update (twin Q)": (_sac_critic_update, U),
+        "actor update": (_sac_actor_update, U),
+        "temperature update": (_sac_temperature_update, U),
+        "target update": (_sac_target_update, U),
+        "ablation: critic update, one Q": (_sac_single_critic_update, U),
+        "ablation: actor update, no entropy": (partial(_sac_actor_update, entropy=False), U),
+        "whole update (sample+critic+actor+alpha+target)": (_sac_gradient_update, U),
+        "WHOLE STEP": (_sac_whole_step, 1),
+    }
+    return {name: (partial(fn, p), calls) for name, (fn, calls) in phases.items()}, single
 
 
 PARTS = {
