@@ -41,13 +41,22 @@ SMALL_RUNS = [  # the probe task, so that CI checks the driver in seconds
 
 
 def read_runs(path: str):
+    """[(label, budget s, overrides)] from a runs file; ValueError naming the file and line for a
+    line without a label and a positive whole number of seconds."""
     runs = []
     with open(path) as f:
-        for line in f:
+        for n, line in enumerate(f, 1):
             line = line.split("#", 1)[0].strip()
-            if line:
-                label, budget, *overrides = shlex.split(line)
-                runs.append((label, int(budget), overrides))
+            if not line:
+                continue
+            label, *rest = shlex.split(line)
+            budget = rest[0] if rest else ""
+            if not (budget.isdigit() and int(budget) > 0):
+                raise ValueError(
+                    f"{path}:{n}: run {label!r}: budget {budget!r} is not a positive whole "
+                    "number of seconds (a line is: <label> <budget s> <hydra overrides...>)"
+                )
+            runs.append((label, int(budget), rest[1:]))
     return runs
 
 
@@ -214,7 +223,14 @@ def main(argv=None):
         help="cap every run's budget at this many seconds (to fit a deadline)",
     )
     args = p.parse_args(argv)
-    runs = SMALL_RUNS if args.small else read_runs(args.runs)
+    if args.max_budget is not None and args.max_budget <= 0:
+        p.error(f"--max-budget: {args.max_budget} is not a positive number of seconds")
+    if not args.small and not args.runs:
+        p.error("--runs: a runs file is needed unless --small is given")
+    try:
+        runs = SMALL_RUNS if args.small else read_runs(args.runs)
+    except (OSError, ValueError) as e:
+        p.error(f"--runs: {e}")
     if args.max_budget is not None:
         runs = [(label, min(budget, args.max_budget), ov) for label, budget, ov in runs]
     os.makedirs(args.work, exist_ok=True)

@@ -110,6 +110,37 @@ def test_grid_call_killed_from_outside_stays_on_record(tmp_path):
     assert totals(calls) == {"wall_seconds_all_calls": 12.5, "calls_without_wall_clock": 1}
 
 
+def _grid_error(args, tmp_path):
+    """grid.py's exit status and stderr for arguments it must refuse before starting a run."""
+    out = subprocess.run(
+        [sys.executable, os.path.join(ROOT, "benchmarks", "grid.py"), *args],
+        cwd=str(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    return out.returncode, out.stderr
+
+
+def test_grid_refuses_bad_budgets_before_starting_anything(tmp_path):
+    """A non-positive --max-budget (a GPU call's deadline already spent) or a runs-file line
+    without a whole number of seconds is an argument error naming the field, file and line, and
+    no work directory is made."""
+    work = tmp_path / "w"
+    rc, err = _grid_error(["--small", "--max-budget", "0", "--work", str(work)], tmp_path)
+    assert rc == 2 and "--max-budget: 0 is not a positive number of seconds" in err
+    runs = tmp_path / "runs.txt"
+    runs.write_text("# label budget overrides\nok 60 algo=ppo\nbad ten algo=sac\n")
+    rc, err = _grid_error(["--runs", str(runs), "--work", str(work)], tmp_path)
+    assert rc == 2 and f"{runs}:3: run 'bad': budget 'ten'" in err
+    runs.write_text("lonely\n")
+    rc, err = _grid_error(["--runs", str(runs), "--work", str(work)], tmp_path)
+    assert rc == 2 and f"{runs}:1: run 'lonely': budget ''" in err
+    rc, err = _grid_error(["--work", str(work)], tmp_path)
+    assert rc == 2 and "--runs: a runs file is needed" in err
+    assert not work.exists()
+
+
 def test_grid_resumes_a_run_killed_before_its_summary(tmp_path):
     """A run whose process was killed (its call ran past the device's limit) has checkpoints and
     no summary: the next call resumes it rather than starting it again. A complete summary keeps

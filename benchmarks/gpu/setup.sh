@@ -37,6 +37,10 @@ upto() { echo $(($(left) < $1 ? $(left) : $1)); }  # the smaller of $1 and the t
 grid_phase() {
   local base work budget=$(($(left) - 130))
   [ -n "$2" ] && [ "$2" -lt $budget ] && budget=$2
+  if [ "$budget" -le 0 ]; then  # grid.py refuses a non-positive --max-budget
+    echo "grid_phase $1: skipped, $(left) s left of the call (130 s are kept)"
+    return 0
+  fi
   base=$(basename "$1" .txt)
   work=/tmp/grid_$base
   export JAX_COMPILATION_CACHE_DIR=/tmp/jax_cache
