@@ -10,7 +10,8 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def _run(args, tmp_path):
+def _run(args, tmp_path, check=True, timeout=900):
+    """A script's completed process, run on the CPU in tmp_path; ``check``: assert it succeeded."""
     env = {**os.environ, "JAX_PLATFORMS": "cpu"}
     out = subprocess.run(
         [sys.executable, *args],
@@ -18,9 +19,10 @@ def _run(args, tmp_path):
         env=env,
         capture_output=True,
         text=True,
-        timeout=900,
+        timeout=timeout,
     )
-    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    if check:
+        assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     return out
 
 
@@ -112,13 +114,8 @@ def test_grid_call_killed_from_outside_stays_on_record(tmp_path):
 
 def _grid_error(args, tmp_path):
     """grid.py's exit status and stderr for arguments it must refuse before starting a run."""
-    out = subprocess.run(
-        [sys.executable, os.path.join(ROOT, "benchmarks", "grid.py"), *args],
-        cwd=str(tmp_path),
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    grid = os.path.join(ROOT, "benchmarks", "grid.py")
+    out = _run([grid, *args], tmp_path, check=False, timeout=120)
     return out.returncode, out.stderr
 
 
