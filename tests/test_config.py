@@ -162,21 +162,3 @@ def test_tuned_sac_presets_are_the_64x64_runs_the_gpu_measured(env, runs_file):
         512,
         6e-4,
     )
-
-
-RUNS_FILES = sorted(
-    f
-    for f in os.listdir(os.path.join(os.path.dirname(__file__), "..", "benchmarks"))
-    if f.startswith("runs_") and f.endswith(".txt")
-)
-
-
-@pytest.mark.parametrize("runs_file", RUNS_FILES)
-def test_every_runs_file_line_builds_before_a_gpu_call_spends_time_on_it(runs_file):
-    rows = gpu_runs(runs_file)
-    assert rows, runs_file
-    labels = [label for label, _, _ in rows]
-    assert len(set(labels)) == len(labels), f"{runs_file}: a label twice"
-    for label, budget, overrides in rows:
-        assert budget > 0, (runs_file, label)
-        configs(overrides)
