@@ -1,9 +1,10 @@
-# GPU call S (issues 4 and 8): the study SAC on both environments at 64 x 64 to 1M steps
-# (benchmarks/runs_gpu_s_sac.txt, both at once). More than one call's work: run it again on the
-# same warm machine; grid.py keeps finished runs and resumes the others from their checkpoints.
-# The study's base PPO (benchmarks/runs_gpu_s_ppo.txt) is no longer a phase here: call U finished
-# its HalfCheetah run and call W (benchmarks/gpu/call_w.sh) runs its Hopper one alone.
-#   DEADLINE=580 bash benchmarks/gpu/call_s.sh     (then DEADLINE=500 for the next calls)
+# GPU call S (issues 4 and 8): the study SAC on Hopper at 64 x 64, 5 seeds to 1M steps, alone
+# (benchmarks/runs_gpu_s_hopper.txt). More than one call's work: run it again on the same warm
+# machine; grid.py keeps a finished run and resumes an unfinished one from its checkpoint.
+# Session 43 ran this call on runs_gpu_s_sac.txt (the study SAC on both environments at once):
+# HalfCheetah finished its 1M steps (benchmarks/results/grid_s_sac_h200.json), Hopper stopped at
+# 537,600. The study's base PPO Hopper is call W (benchmarks/gpu/call_w.sh), after this one.
+#   DEADLINE=580 bash benchmarks/gpu/call_s.sh     (then DEADLINE=560 or what is left for the next)
 . benchmarks/gpu/setup.sh
-grid_phase benchmarks/runs_gpu_s_sac.txt
+grid_phase benchmarks/runs_gpu_s_hopper.txt
 python3 benchmarks/tables.py $OUT/*.json
