@@ -1,0 +1,71 @@
+"""Trims the carried wheelhouse (.whl) under the 64 MiB a GPU call may carry (see setup.sh).
+
+Run from the repository root after `bash ../shared/gpu-wheelhouse.sh ...` (the line in setup.sh):
+    python benchmarks/gpu/repack_wheels.py
+It removes the wheels nothing on the GPU host imports: mujoco_studio and pyopengl (the viewer and
+OpenGL, 12 MB; nothing renders there), arch, rliable, websockets and flask_cors (nothing rlbench,
+brax's trainers or MJX import; 1.7 MB). It rewrites mujoco_mjx without mujoco/mjx/test_data/ (6.5
+MB of MJX's own test models, never read) and tfp_nightly without substrates/numpy/ and without
+python/ but for python/internal/, python/__init__.py and python/version.py (distrax imports only
+the JAX substrate, which reads those; 7.0 MB -> 2.7 MB; the SAC tests pass with it), dropping the
+removed files' lines from each wheel's dist-info/RECORD.
+"""
+
+import pathlib
+import zipfile
+
+UNUSED = ("mujoco_studio-", "pyopengl-", "arch-", "rliable-", "websockets-", "flask_cors-")
+
+
+_TFP_FILES = (
+    "tensorflow_probability/python/__init__.py",
+    "tensorflow_probability/python/version.py",
+)
+
+
+def _tfp_keep(name: str) -> bool:
+    """Keeps the JAX substrate and the few python/ modules it reads."""
+    if name.startswith("tensorflow_probability/substrates/numpy/"):
+        return False
+    if name.startswith("tensorflow_probability/python/"):
+        return name.startswith("tensorflow_probability/python/internal/") or name in _TFP_FILES
+    return True
+
+
+def _mjx_keep(name: str) -> bool:
+    return not name.startswith("mujoco/mjx/test_data/")
+
+
+def repack(path: pathlib.Path, keep) -> None:
+    """Rewrites wheel `path` with only the members `keep` accepts (and their RECORD lines)."""
+    tmp = path.with_suffix(".tmp")
+    with zipfile.ZipFile(path) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            if not keep(info.filename):
+                continue
+            data = src.read(info.filename)
+            if info.filename.endswith(".dist-info/RECORD"):
+                lines = data.decode().splitlines()
+                data = ("\n".join(ln for ln in lines if keep(ln.split(",", 1)[0])) + "\n").encode()
+            dst.writestr(info, data)
+    before, after = path.stat().st_size, tmp.stat().st_size
+    tmp.replace(path)
+    print(f"{path.name}: {before / 1e6:.1f} MB -> {after / 1e6:.1f} MB")
+
+
+def main() -> None:
+    whl = pathlib.Path(".whl")
+    for wheel in sorted(whl.glob("*.whl")):
+        if wheel.name.startswith(UNUSED):
+            wheel.unlink()
+            print(f"removed {wheel.name}")
+        elif wheel.name.startswith("mujoco_mjx-"):
+            repack(wheel, _mjx_keep)
+        elif wheel.name.startswith("tfp_nightly-"):
+            repack(wheel, _tfp_keep)
+    total = sum(w.stat().st_size for w in whl.glob("*.whl"))
+    print(f"{len(list(whl.glob('*.whl')))} wheels, {total / 2**20:.1f} MiB")
+
+
+if __name__ == "__main__":
+    main()
