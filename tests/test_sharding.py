@@ -113,6 +113,11 @@ def test_two_processes_as_two_hosts_match_one_process(tmp_path):
     two_s = json.loads((tmp_path / "two" / "summary.json").read_text())
     one_s = json.loads((tmp_path / "one" / "summary.json").read_text())
     assert two_s["device"]["process_count"] == 2 and two_s["device"]["seed_devices"] == 4
-    np.testing.assert_allclose(
-        two_s["final_return_per_seed"], one_s["final_return_per_seed"], rtol=1e-3
-    )
+    # the tolerance of the test above: one process runs the 4 seeds as one batch on one device,
+    # two processes 1 seed per device, so float32 sums may be reordered (CI saw 1.08e-3 relative
+    # on one seed); the seeds differ from each other by more than that tolerance (checked), so a
+    # seed mixed up with another still fails
+    r = np.asarray(one_s["final_return_per_seed"])
+    apart = np.abs(r[:, None] - r[None, :]) > 1e-2 * np.abs(r)[:, None]
+    assert apart[~np.eye(len(r), dtype=bool)].all(), r
+    np.testing.assert_allclose(two_s["final_return_per_seed"], r, rtol=1e-2)
