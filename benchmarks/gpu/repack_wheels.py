@@ -63,8 +63,8 @@ def main() -> None:
             repack(wheel, _mjx_keep)
         elif wheel.name.startswith("tfp_nightly-"):
             repack(wheel, _tfp_keep)
-    total = sum(w.stat().st_size for w in whl.glob("*.whl"))
-    print(f"{len(list(whl.glob('*.whl')))} wheels, {total / 2**20:.1f} MiB")
+    kept = list(whl.glob("*.whl"))
+    print(f"{len(kept)} wheels, {sum(w.stat().st_size for w in kept) / 2**20:.1f} MiB")
 
 
 if __name__ == "__main__":
