@@ -4,6 +4,8 @@
 # 0.75 s per iteration: the 488 iterations need about 365 s of training, so two calls on one warm
 # machine (grid.py resumes from the checkpoint the first one leaves there).
 #   DEADLINE=580 bash benchmarks/gpu/call_w.sh     (then again at once, DEADLINE=300 or so)
+# Done in session 62 (grid_w_1m_h100.json): 472 of 488 iterations in the first call, the rest in
+# a second at DEADLINE 260; 344 s of training, 117 s of compiling.
 . benchmarks/gpu/setup.sh
 grid_phase benchmarks/runs_gpu_w.txt
 python3 benchmarks/tables.py $OUT/*.json

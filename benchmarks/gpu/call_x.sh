@@ -6,6 +6,8 @@
 # seeds_ppo_tuned_h200.json). seeds.py writes its JSON after every row, so a deadline keeps the
 # rows already timed.
 #   DEADLINE=580 bash benchmarks/gpu/call_x.sh
+# Done in session 62 on an H100: at DEADLINE 580 the second phase timed sac_study and reached the
+# deadline before ppo_tuned, which a second command timed alone (seeds_*_h100.json).
 . benchmarks/gpu/setup.sh
 CAP="env.solver_iterations=4 env.ls_iterations=8"
 timeout $(upto 250) python3 benchmarks/seeds.py --presets sac_study_x64 --seeds 1,64 \
