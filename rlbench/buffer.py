@@ -97,9 +97,3 @@ def sample(buffer: ReplayBuffer, key: jax.Array, batch_size: int) -> dict:
     rows = jax.random.randint(row_key, (batch_size,), 0, jnp.maximum(buffer.size, 1))
     envs = jax.random.randint(env_key, (batch_size,), 0, buffer.num_envs)
     return unpack(buffer.layout, buffer.storage[rows, envs])
-
-
-def bytes_per_seed(rows: int, example: dict) -> int:
-    """Device bytes one seed's buffer takes (example leaves [num_envs, ...])."""
-    num_envs = jax.tree.leaves(example)[0].shape[0]
-    return rows * num_envs * _width(_layout(example)) * 4

@@ -1,7 +1,10 @@
 """Whole-run checkpoints with orbax: the batched training state (parameters, optimiser states,
-replay buffers, environment states, keys), the metrics so far, the next iteration and the wall
-clock spent. Each save goes to a new step directory (orbax writes it under a temporary name and
-renames it when complete); the previous one is removed only after that."""
+replay buffers, environment states, keys), the metrics so far, the next iteration, the wall
+clock spent. Each save goes to a new step directory (orbax
+writes it under a temporary name and renames it when complete); the previous one is removed only
+after that, so a failed save (a full disk) leaves the last complete checkpoint as it was.
+``checkpoint/config.yaml`` records the configuration the state was made under, so that a run
+whose ``config.yaml`` was edited afterwards is refused on resume instead of failing mid-restore."""
 
 from __future__ import annotations
 
@@ -9,6 +12,10 @@ import os
 import shutil
 
 import numpy as np
+
+from rlbench.results import RunFileError, atomic_write
+
+CONFIG_FILE = "config.yaml"
 
 
 def _checkpointer():
@@ -33,48 +40,102 @@ def exists(directory: str) -> bool:
     return bool(_steps(directory))
 
 
-def save(directory: str, state, metrics: dict, next_iteration: int, wall: dict) -> None:
+def latest(directory: str) -> str | None:
+    steps = _steps(directory)
+    return os.path.join(os.path.abspath(directory), f"step_{steps[-1]}") if steps else None
 
+
+def save(directory: str, state, metrics: dict, next_iteration: int, wall: dict, config_text: str):
+    """Write a new complete checkpoint, then remove the older ones. On failure (a full disk) the
+    partial save is removed and the error raised; older checkpoints are untouched."""
     os.makedirs(directory, exist_ok=True)
+    atomic_write(os.path.join(directory, CONFIG_FILE), config_text)
     item = {
         "state": _nonempty_leaves(state),
         "metrics": {k: np.asarray(v) for k, v in metrics.items()},
         "next_iteration": np.asarray(next_iteration, np.int64),
         "wall": {k: np.asarray(v, np.float64) for k, v in wall.items()},
     }
-    path = os.path.join(os.path.abspath(directory), f"step_{next_iteration}")
-    if os.path.exists(path):
-        shutil.rmtree(path)
-    ckpt = _checkpointer()
-    ckpt.save(path, item)
-    ckpt.wait_until_finished()
+    final = os.path.join(os.path.abspath(directory), f"step_{next_iteration}")
+    # a step saved again (a resumed run stopped at once) is written beside the old one first
+    path = final + ".new" if os.path.exists(final) else final
+    try:
+        ckpt = _checkpointer()
+        ckpt.save(path, item)
+        ckpt.wait_until_finished()
+    except BaseException:
+        for name in os.listdir(directory):
+            full = os.path.join(directory, name)
+            if full.startswith(path) and full != final:
+                shutil.rmtree(full, ignore_errors=True)
+        if path == final:
+            shutil.rmtree(final, ignore_errors=True)
+        raise
+    if path != final:
+        shutil.rmtree(final)
+        os.replace(path, final)
     for old in _steps(directory):
         if old != next_iteration:
             shutil.rmtree(os.path.join(directory, f"step_{old}"), ignore_errors=True)
+
+
+def _metadata_tree(path: str):
+    meta = _checkpointer().metadata(path)
+    return meta.item_metadata if hasattr(meta, "item_metadata") else meta
+
+
+def check(directory: str, state_like, config_text: str) -> None:
+    """Refuse, before anything compiles, a checkpoint written under another configuration than
+    ``config_text`` or whose arrays the configuration does not describe (another seed count,
+    algorithm or size), naming the file."""
+    path = latest(directory)
+    if path is None:
+        raise RunFileError(f"{directory}: no complete checkpoint")
+    saved_config = os.path.join(directory, CONFIG_FILE)
+    try:
+        with open(saved_config) as f:
+            same = f.read() == config_text
+    except OSError:
+        same = False
+    if not same:
+        raise RunFileError(
+            f"{saved_config}: the checkpoint was written under another configuration than the "
+            "run's config.yaml (edited since?); restore config.yaml or start a new run"
+        )
+    try:
+        tree = _metadata_tree(path)
+        saved = {k: tuple(v.shape) for k, v in tree["state"].items()}
+    except Exception as e:  # noqa: BLE001 - orbax, tensorstore and msgpack raise many kinds
+        raise RunFileError(f"{path}: damaged checkpoint ({_first_line(e)})") from None
+    want = {k: tuple(v.shape) for k, v in _nonempty_leaves(state_like).items()}
+    if saved != want:
+        diff = sorted(set(saved.items()) ^ set(want.items()))[:2]
+        raise RunFileError(
+            f"{path}: does not match the run's config.yaml (state arrays differ, e.g. {diff})"
+        )
 
 
 def restore(directory: str, state_like):
     """-> (state, metrics, next_iteration, wall) from the newest complete checkpoint."""
     import jax
 
-    steps = _steps(directory)
-    if not steps:
-        raise FileNotFoundError(f"no checkpoint under {directory}")
-    path = os.path.join(os.path.abspath(directory), f"step_{steps[-1]}")
-    ckpt = _checkpointer()
-    meta = ckpt.metadata(path)
-    tree = meta.item_metadata if hasattr(meta, "item_metadata") else meta
-    metric_names = list(tree["metrics"].keys())
-    target = {
-        "state": {
-            k: jax.ShapeDtypeStruct(v.shape, v.dtype)
-            for k, v in _nonempty_leaves(state_like).items()
-        },
-        "metrics": {k: _abstract(tree["metrics"][k]) for k in metric_names},
-        "next_iteration": jax.ShapeDtypeStruct((), np.int64),
-        "wall": {k: jax.ShapeDtypeStruct((), np.float64) for k in tree["wall"].keys()},
-    }
-    item = ckpt.restore(path, target)
+    path = latest(directory)
+    if path is None:
+        raise RunFileError(f"{directory}: no complete checkpoint")
+    try:
+        tree = _metadata_tree(path)
+        target = {
+            "state": {
+                k: jax.ShapeDtypeStruct(v.shape, v.dtype)
+                for k, v in _nonempty_leaves(state_like).items()
+            },
+            "metrics": {k: _abstract(v) for k, v in tree["metrics"].items()},
+            "next_iteration": jax.ShapeDtypeStruct((), np.int64),
+            "wall": {k: jax.ShapeDtypeStruct((), np.float64) for k in tree["wall"].keys()},
+        }
+        item = _checkpointer().restore(path, target)
+    except Exception as e:  # noqa: BLE001
+        raise RunFileError(f"{path}: damaged checkpoint ({_first_line(e)})") from None
     metrics = {k: np.asarray(v) for k, v in item["metrics"].items()}
     wall = {k: float(v) for k, v in item["wall"].items()}
     leaves, treedef = jax.tree.flatten(state_like)
@@ -85,8 +146,13 @@ def restore(directory: str, state_like):
         saved[str(i)] if str(i) in saved else np.zeros(leaf.shape, leaf.dtype)
         for i, leaf in enumerate(leaves)
     ]
-    state = jax.tree.unflatten(treedef, [jax.numpy.asarray(x) for x in restored])
+    state = jax.tree.unflatten(treedef, [np.asarray(x) for x in restored])
     return state, metrics, int(item["next_iteration"]), wall
+
+
+def _first_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return text[0][:200] if text else type(e).__name__
 
 
 def _nonempty_leaves(state) -> dict:

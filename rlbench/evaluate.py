@@ -6,81 +6,93 @@ in Gymnasium's own Hopper-v4 / HalfCheetah-v4 on CPU MuJoCo.
 
 The policy comes from the run's ``policy.msgpack`` (acting parameters alone) or, where that is
 missing, from the full checkpoint. Observation normalisation is part of the policy, so Gymnasium
-sees exactly the transform training used.
+sees exactly the transform training used. Every missing, empty or damaged input is one line
+naming the file.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import dataclasses
 import os
+import sys
+import time
 
 import numpy as np
 
-# A policy trained in MJX should score within this fraction of its MJX return in Gymnasium.
+# A policy trained in MJX should score within this fraction of its MJX return in Gymnasium ...
 TRANSFER_TOLERANCE = 0.10
+# ... measured against at least this return: a seed whose MJX return is nearer zero than this
+# (a quick run, a policy that learned nothing) is compared by its absolute gap, at most
+# TRANSFER_TOLERANCE * NEAR_ZERO, since a relative gap of two numbers near zero means nothing.
+NEAR_ZERO = 100.0
 
 
-def load_run(run_dir: str):
-    """-> (run_cfg, algo_cfg, TrainEnv, batched policy [S, ...]) from config.yaml and the policy
-    file (or the checkpoint where the policy file is missing)."""
+@dataclasses.dataclass
+class LoadedRun:
+    """A saved run, read once: its configs, environment, algorithm module and final policies."""
+
+    run_dir: str
+    run_cfg: object
+    algo_cfg: object
+    env: object
+    algo: object
+    policy: object  # leaves [S, ...]
+
+    def act(self, policy, obs):
+        """obs [N, D] -> deterministic actions [N, A] of one seed's ``policy``."""
+        return self.algo.act_policy(self.algo_cfg, self.env.action_size, policy, obs)
+
+
+def load_run(run_dir: str) -> LoadedRun:
+    """A run directory's config.yaml and policy file (or checkpoint where the policy file is
+    missing); RunFileError naming the file that is missing, damaged or of another run."""
     import jax
-    import yaml
 
     from rlbench import checkpoint, envs, results
-    from rlbench.algos import module_for
+    from rlbench.config import ALGORITHMS, ConfigError, build_configs
     from rlbench.parallel import over_seeds, seed_keys
-    from rlbench.run import build_configs
 
-    with open(os.path.join(run_dir, "config.yaml")) as f:
-        run_cfg, algo_cfg = build_configs(yaml.safe_load(f))
+    try:
+        run_cfg, algo_cfg = build_configs(results.read_config(run_dir))
+    except ConfigError as e:
+        raise results.RunFileError(f"{os.path.join(run_dir, 'config.yaml')}: {e}") from None
     env = envs.from_config(run_cfg.env)
-    mod = module_for(run_cfg.algo)
+    algo = ALGORITHMS[run_cfg.algo].load()
     # Only the state's structure, shapes and dtypes are needed to read the file into: trace the
     # initialisation, do not compile and run it.
     like = jax.eval_shape(
-        over_seeds(lambda k: mod.init(algo_cfg, env, k)), seed_keys(run_cfg.seed, run_cfg.seeds)
+        over_seeds(lambda k: algo.init(algo_cfg, env, k)), seed_keys(run_cfg.seed, run_cfg.seeds)
     )
     if os.path.exists(os.path.join(run_dir, results.POLICY_FILE)):
-        policy = results.read_policy(run_dir, mod.policy_of(like))
-    else:
+        policy = results.read_policy(run_dir, algo.policy_of(like))
+    elif checkpoint.exists(os.path.join(run_dir, "checkpoint")):
         state, _, _, _ = checkpoint.restore(os.path.join(run_dir, "checkpoint"), like)
-        policy = mod.policy_of(state)
-    policy = jax.tree.map(jax.numpy.asarray, policy)
-    return run_cfg, algo_cfg, env, policy
+        policy = algo.policy_of(state)
+    else:
+        raise results.RunFileError(
+            f"{os.path.join(run_dir, results.POLICY_FILE)}: no such file (and no checkpoint)"
+        )
+    return LoadedRun(run_dir, run_cfg, algo_cfg, env, algo, jax.tree.map(jax.numpy.asarray, policy))
 
 
-def _episode_fn(algo_cfg, env, act, steps):
-    """(policy of one seed, key) -> one deterministic episode's records [T, ...]."""
-    import jax
-    import jax.numpy as jnp
-
-    def episode(policy, key):
-        ts = env.reset(key)
-
-        def body(carry, _):
-            ts, alive = carry
-            action = act(algo_cfg, env.action_size, policy, ts.obs[None])[0]
-            nxt = env.step(ts, action)
-            rec = {
-                "reward": nxt.reward,
-                "terminated": nxt.terminated,
-                "truncated": nxt.truncated,
-                "alive": alive,
-                **nxt.info,
-            }
-            data = ts.env_state.pipeline_state
-            if data is not None and hasattr(data, "qpos"):
-                rec["qpos"], rec["qvel"] = data.qpos, data.qvel
-            return (nxt, alive * (1.0 - nxt.done)), rec
-
-        _, traj = jax.lax.scan(body, (ts, jnp.float32(1.0)), None, length=steps)
-        return traj
-
-    return episode
+def _record(ts, nxt, alive) -> dict:
+    """One step of a rendered or labelled episode: its reward terms, flags and the pose it
+    started from (qpos/qvel where the task has them)."""
+    rec = {
+        "reward": nxt.reward,
+        "terminated": nxt.terminated,
+        "truncated": nxt.truncated,
+        "alive": alive,
+        **nxt.info,
+    }
+    data = ts.env_state.pipeline_state
+    if data is not None and hasattr(data, "qpos"):
+        rec["qpos"], rec["qvel"] = data.qpos, data.qvel
+    return rec
 
 
-def rollouts(run_dir: str, seed: int = 12345, max_steps: int | None = None) -> dict:
+def rollouts(run: LoadedRun, seed: int = 12345, max_steps: int | None = None) -> dict:
     """One deterministic episode of every seed's final policy from a fresh random start.
 
     Returns numpy arrays [S, T, ...]: reward, terminated, truncated, alive (1 up to and including
@@ -89,42 +101,41 @@ def rollouts(run_dir: str, seed: int = 12345, max_steps: int | None = None) -> d
     """
     import jax
 
-    from rlbench.algos import module_for
     from rlbench.parallel import over_seeds
+    from rlbench.training import run_episodes
 
-    run_cfg, algo_cfg, env, policy = load_run(run_dir)
-    episode = _episode_fn(
-        algo_cfg, env, module_for(run_cfg.algo).act_policy, max_steps or env.episode_length
-    )
-    keys = jax.random.split(jax.random.PRNGKey(seed), run_cfg.seeds)
-    traj = jax.jit(over_seeds(lambda pk: episode(*pk)))((policy, keys))
+    def one(policy_and_key):
+        policy, key = policy_and_key
+        act = lambda obs: run.act(policy, obs)
+        total, rec = run_episodes(run.env, act, key, 1, max_steps, _record)
+        return total[0], jax.tree.map(lambda x: x[:, 0], rec)
+
+    keys = jax.random.split(jax.random.PRNGKey(seed), run.run_cfg.seeds)
+    returns, traj = jax.jit(over_seeds(one))((run.policy, keys))
     out = {k: np.asarray(v) for k, v in traj.items()}
-    out["returns"] = (out["reward"] * out["alive"]).sum(1)
+    out["returns"] = np.asarray(returns)
     out["lengths"] = out["alive"].sum(1).astype(int)
     return out
 
 
-def mjx_returns(run_dir: str, episodes: int = 10, seed: int = 12345) -> np.ndarray:
+def mjx_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345) -> np.ndarray:
     """Deterministic returns of every seed's final policy in MJX: [S, episodes]."""
     import jax
 
-    from rlbench.algos import module_for
     from rlbench.parallel import over_seeds
-
-    run_cfg, algo_cfg, env, policy = load_run(run_dir)
-    episode = _episode_fn(algo_cfg, env, module_for(run_cfg.algo).act_policy, env.episode_length)
+    from rlbench.training import run_episodes
 
     def seed_returns(policy_and_key):
         policy, key = policy_and_key
-        traj = jax.vmap(lambda k: episode(policy, k))(jax.random.split(key, episodes))
-        return (traj["reward"] * traj["alive"]).sum(-1)
+        return run_episodes(run.env, lambda obs: run.act(policy, obs), key, episodes)[0]
 
-    keys = jax.random.split(jax.random.PRNGKey(seed), run_cfg.seeds)
-    return np.asarray(jax.jit(over_seeds(seed_returns))((policy, keys)))
+    keys = jax.random.split(jax.random.PRNGKey(seed), run.run_cfg.seeds)
+    return np.asarray(jax.jit(over_seeds(seed_returns))((run.policy, keys)))
 
 
-def gymnasium_returns(run_dir: str, episodes: int = 10, seed: int = 12345) -> np.ndarray:
-    """Every seed's final policy in Gymnasium's own environment on CPU MuJoCo: returns [S, E].
+def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say=None):
+    """Every seed's final policy in Gymnasium's own environment on CPU MuJoCo:
+    (returns [S, E], lengths [S, E]); ``say(line)`` after each seed.
 
     Episodes end as Gymnasium ends them (termination, or its 1000-step TimeLimit), or at the run's
     own time limit where that is shorter, as in MJX.
@@ -134,19 +145,18 @@ def gymnasium_returns(run_dir: str, episodes: int = 10, seed: int = 12345) -> np
     import jax.numpy as jnp
 
     from rlbench import envs
-    from rlbench.algos import module_for
 
-    run_cfg, algo_cfg, env, policy = load_run(run_dir)
-    name = run_cfg.env.name
+    name = run.run_cfg.env.name
     if name not in envs.GYMNASIUM_IDS:
         raise ValueError(
             f"env.name={name!r} has no Gymnasium counterpart; one of {list(envs.GYMNASIUM_IDS)}"
         )
-    act_policy = module_for(run_cfg.algo).act_policy
-    act = jax.jit(lambda p, obs: act_policy(algo_cfg, env.action_size, p, obs[None])[0])
-    out = np.zeros((run_cfg.seeds, episodes))
-    for s in range(run_cfg.seeds):
-        p = jax.tree.map(lambda x, s=s: x[s], policy)
+    act = jax.jit(lambda p, obs: run.act(p, obs[None])[0])
+    returns = np.zeros((run.run_cfg.seeds, episodes))
+    lengths = np.zeros((run.run_cfg.seeds, episodes), int)
+    for s in range(run.run_cfg.seeds):
+        t0 = time.perf_counter()
+        p = jax.tree.map(lambda x, s=s: x[s], run.policy)
         g = gym.make(envs.GYMNASIUM_IDS[name])
         for e in range(episodes):
             obs, _ = g.reset(seed=seed + 1000 * s + e)
@@ -156,23 +166,33 @@ def gymnasium_returns(run_dir: str, episodes: int = 10, seed: int = 12345) -> np
                 obs, reward, terminated, truncated, _ = g.step(action)
                 total += float(reward)
                 t += 1
-                done = terminated or truncated or t >= run_cfg.env.episode_length
-            out[s, e] = total
+                done = terminated or truncated or t >= run.run_cfg.env.episode_length
+            returns[s, e], lengths[s, e] = total, t
         g.close()
-    return out
+        if say:
+            say(
+                f"seed {s + 1}/{run.run_cfg.seeds}: Gymnasium {returns[s].mean():,.1f} ± "
+                f"{returns[s].std():,.1f} over {episodes} episodes "
+                f"({time.perf_counter() - t0:.0f} s)"
+            )
+    return returns, lengths
 
 
 def compare(mjx: np.ndarray, gym_: np.ndarray, tolerance: float = TRANSFER_TOLERANCE) -> dict:
-    """Per-seed means of both [S, E] arrays, their ratio, and whether each is within tolerance."""
+    """Per-seed means of both [S, E] arrays, their gap (relative, or absolute against NEAR_ZERO
+    where the MJX return is near zero), and whether each is within tolerance."""
     m, g = mjx.mean(1), gym_.mean(1)
-    gap = np.abs(g - m) / np.maximum(np.abs(m), 1e-9)
+    absolute = np.abs(m) < NEAR_ZERO
+    gap = np.abs(g - m) / np.where(absolute, NEAR_ZERO, np.abs(m))
     return {
         "mjx_mean_per_seed": m.tolist(),
         "gymnasium_mean_per_seed": g.tolist(),
         "gymnasium_std_per_seed": gym_.std(1).tolist(),
         "relative_gap_per_seed": gap.tolist(),
+        "gap_is_absolute_per_seed": absolute.tolist(),
         "within_tolerance_per_seed": (gap <= tolerance).tolist(),
         "tolerance": tolerance,
+        "near_zero": NEAR_ZERO,
         "mjx_mean": float(m.mean()),
         "mjx_std": float(m.std()),
         "gymnasium_mean": float(g.mean()),
@@ -180,8 +200,35 @@ def compare(mjx: np.ndarray, gym_: np.ndarray, tolerance: float = TRANSFER_TOLER
     }
 
 
+def gap_text(report: dict, s: int) -> str:
+    """One seed's gap as the tables print it: a percentage, or the absolute difference."""
+    if report.get("gap_is_absolute_per_seed", [False] * (s + 1))[s]:
+        diff = report["gymnasium_mean_per_seed"][s] - report["mjx_mean_per_seed"][s]
+        return f"{abs(diff):.1f} (absolute; near zero)"
+    return f"{100 * report['relative_gap_per_seed'][s]:.1f}%"
+
+
+def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print) -> dict:
+    """MJX and Gymnasium returns side by side, written to the run's gymnasium_eval.json."""
+    from rlbench import results
+
+    say(f"MJX: {episodes} episodes per seed ...")
+    mjx = mjx_returns(run, episodes, seed)
+    gym_, lengths = gymnasium_returns(run, episodes, seed, say)
+    report = {
+        "episodes": episodes,
+        "mjx_returns": mjx.tolist(),
+        "gymnasium_returns": gym_.tolist(),
+        "gymnasium_lengths": lengths.tolist(),
+        **compare(mjx, gym_),
+    }
+    results.write_json(os.path.join(run.run_dir, "gymnasium_eval.json"), report)
+    return report
+
+
 def main(argv=None):
     from rlbench import results
+    from rlbench.console import quiet
 
     p = argparse.ArgumentParser(description="Score each seed's final policy of a run.")
     p.add_argument("run_dir")
@@ -195,48 +242,43 @@ def main(argv=None):
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")
-    if not os.path.exists(os.path.join(args.run_dir, "config.yaml")):
-        p.error(f"{args.run_dir} is not a run directory (no config.yaml)")
-    if args.gymnasium:
-        import yaml
-
+    quiet()
+    try:
+        cfg = results.read_config(args.run_dir)
         from rlbench.envs import GYMNASIUM_IDS
 
-        with open(os.path.join(args.run_dir, "config.yaml")) as f:
-            name = yaml.safe_load(f)["env"]["name"]
-        if name not in GYMNASIUM_IDS:
+        name = (cfg.get("env") or {}).get("name")
+        if args.gymnasium and name not in GYMNASIUM_IDS:
             p.error(
                 f"--gymnasium: env.name={name!r} has no Gymnasium counterpart; it needs one "
                 f"of {list(GYMNASIUM_IDS)}"
             )
-    mjx = mjx_returns(args.run_dir, args.episodes, args.seed)
+        run = load_run(args.run_dir)
+    except results.RunFileError as e:
+        print(f"rlbench.evaluate: {e}", file=sys.stderr)
+        sys.exit(2)
+    say = lambda line: print(f"[rlbench.evaluate] {line}", file=sys.stderr, flush=True)
     if not args.gymnasium:
+        mjx = mjx_returns(run, args.episodes, args.seed)
         for s, row in enumerate(mjx):
             print(f"seed {s}: MJX return {row.mean():.1f} ± {row.std():.1f} ({args.episodes} ep)")
         print(f"mean {mjx.mean(1).mean():.1f} ± {mjx.mean(1).std():.1f}")
         return {"mjx_returns": mjx.tolist()}
-    gym_ = gymnasium_returns(args.run_dir, args.episodes, args.seed)
-    report = {
-        "episodes": args.episodes,
-        "mjx_returns": mjx.tolist(),
-        "gymnasium_returns": gym_.tolist(),
-        **compare(mjx, gym_),
-    }
-    results.write_json(os.path.join(args.run_dir, "gymnasium_eval.json"), report)
-    print("| seed | MJX | Gymnasium | gap | within 10% |")
+    report = gymnasium_check(run, args.episodes, args.seed, say)
+    print("| seed | MJX | Gymnasium | gap | within tolerance |")
     print("|---|---|---|---|---|")
-    for s in range(mjx.shape[0]):
+    for s in range(len(report["mjx_mean_per_seed"])):
         print(
             f"| {s} | {report['mjx_mean_per_seed'][s]:.1f} | "
             f"{report['gymnasium_mean_per_seed'][s]:.1f} ± {report['gymnasium_std_per_seed'][s]:.1f}"
-            f" | {100 * report['relative_gap_per_seed'][s]:.1f}% | "
+            f" | {gap_text(report, s)} | "
             f"{'yes' if report['within_tolerance_per_seed'][s] else 'NO'} |"
         )
     print(
         f"| all | {report['mjx_mean']:.1f} ± {report['mjx_std']:.1f} | "
         f"{report['gymnasium_mean']:.1f} ± {report['gymnasium_std']:.1f} | | |"
     )
-    print(json.dumps({"written": os.path.join(args.run_dir, "gymnasium_eval.json")}))
+    print(f"written: {os.path.join(args.run_dir, 'gymnasium_eval.json')}")
     return report
 
 

@@ -102,8 +102,12 @@ class SeedSharding:
     mesh: jax.sharding.Mesh
 
     @classmethod
-    def create(cls, devices: str | int = "all", seeds: int | None = None) -> SeedSharding:
-        chosen = select_devices(devices)
+    def create(
+        cls, devices: str | int = "all", seeds: int | None = None, only: list | None = None
+    ) -> SeedSharding:
+        """The mesh over ``devices`` ("all" or the first N), or over exactly the devices ``only``
+        (a study placing one run per device)."""
+        chosen = list(only) if only else select_devices(devices)
         if seeds is not None:
             check_divisible(seeds, len(chosen))
         return cls(jax.sharding.Mesh(np.asarray(chosen), (SEED_AXIS,)))
@@ -151,16 +155,6 @@ def is_main_process() -> bool:
 
 
 # -- what the devices are -----------------------------------------------------------------------
-
-
-def device_summary() -> dict:
-    d = jax.devices()[0]
-    return {
-        "platform": d.platform,
-        "device_kind": d.device_kind,
-        "device_count": jax.device_count(),
-        "process_count": jax.process_count(),
-    }
 
 
 def device_memory_bytes() -> int | None:

@@ -13,12 +13,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
-from collections import defaultdict
+import sys
 
 import numpy as np
 
 from rlbench import results
 from rlbench.analysis import gaits, stats
+from rlbench.analysis.curves import curves, name
 
 STUDY_STEPS = 1_000_000  # the study's 1000 episodes at HalfCheetah's fixed 1000 steps
 # The study's wall-clock per trial (minutes), from its text.
@@ -33,95 +34,22 @@ STUDY_MINUTES = {
 
 
 def load(run_dirs: list[str]) -> list[dict]:
+    """Each run's summary, metrics, final returns and Gymnasium check (None where not run);
+    RunFileError naming a missing, empty or damaged file."""
     runs = []
     for d in run_dirs:
         s = results.read_summary(d)
         m = results.read_metrics(d)
-        runs.append({"dir": d, "summary": s, "metrics": m, "final": results.final_returns(m)})
+        check = os.path.join(d, "gymnasium_eval.json")
+        gym = results.read_json(check) if os.path.exists(check) else None
+        final = results.final_returns(results.mask_diverged(m))
+        runs.append({"dir": d, "summary": s, "metrics": m, "final": final, "gymnasium": gym})
     return runs
 
 
-def name(run: dict) -> str:
-    """A run's name in the report: its directory's base name (two runs of one algorithm on one
-    environment are told apart by it)."""
-    return os.path.basename(os.path.normpath(run["dir"]))
-
-
-def _band(ax, x, y, label):
-    """Mean ± std over seeds of y [seeds, iterations] against x [iterations], and each seed thin.
-    Iterations without a value (no episode ended, no evaluation ran: NaN) are left out rather
-    than drawn as gaps, so sparse series (many environments per seed end their episodes together,
-    evaluations run every k-th iteration) are still lines."""
-    import warnings
-
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    some = ~np.all(np.isnan(y), 0)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        mean, std = np.nanmean(y[:, some], 0), np.nanstd(y[:, some], 0)
-    (line,) = ax.plot(x[some], mean, label=label, lw=2, marker="." if some.sum() < 30 else None)
-    ax.fill_between(x[some], mean - std, mean + std, color=line.get_color(), alpha=0.2)
-    for row in y:
-        has = ~np.isnan(row)
-        ax.plot(x[has], row[has], color=line.get_color(), lw=0.5, alpha=0.5)
-
-
-# rows of the curves figure: metric, y label
-CURVES = (
-    ("return_mean", "training episode return"),
-    ("eval_return", "evaluation return (deterministic)"),
-)
-
-
-def curves(runs: list[dict], out_dir: str) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.ticker import EngFormatter
-
-    by_env = defaultdict(list)
-    for r in runs:
-        by_env[r["summary"]["env"]].append(r)
-    paths = []
-    for env, rs in sorted(by_env.items()):
-        fig, grid = plt.subplots(len(CURVES), 3, figsize=(15, 4 * len(CURVES)), squeeze=False)
-        for axes, (key, ylabel) in zip(grid, CURVES, strict=True):
-            for r in rs:
-                m = r["metrics"]
-                if key not in m:
-                    continue
-                y = m[key]
-                label = f"{name(r)}: {r['summary']['algo']} ({r['summary']['seeds']} seeds)"
-                _band(axes[0], np.nanmean(m["episodes"], 0), y, label)
-                _band(axes[1], m["env_steps"][0], y, label)
-                if "wall_seconds" in m:
-                    _band(axes[2], m["wall_seconds"][0], y, label)
-            for ax, xl in zip(
-                axes, ["training episodes", "env steps per seed", "wall-clock s"], strict=True
-            ):
-                ax.set_xlabel(xl)
-                ax.set_ylabel(ylabel)
-                ax.grid(alpha=0.3)
-            # 100k, 1M: plain integers run into each other past 100,000 steps
-            axes[1].xaxis.set_major_formatter(EngFormatter(sep=""))
-        # one legend under the grid: inside an axis it covered the curves once three runs shared it
-        legend = {}  # label -> handle, over every axis: a run may lack one row's metric
-        for ax in grid[:, 1]:
-            for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
-                legend.setdefault(label, handle)
-        handles, labels = list(legend.values()), list(legend)
-        columns = min(len(labels), 2) or 1
-        rows = -(-len(labels) // columns)
-        fig.legend(handles, labels, loc="lower center", ncol=columns, frameon=False)
-        bottom = (0.3 * rows + 0.15) / fig.get_figheight()
-        fig.suptitle(f"{env}: mean ± std over seeds, thin lines are seeds")
-        fig.tight_layout(rect=(0, bottom, 1, 1))
-        path = os.path.join(out_dir, f"curves_{env}.png")
-        fig.savefig(path, dpi=90)
-        plt.close(fig)
-        paths.append(path)
-    return paths
+def _finite(x: np.ndarray) -> np.ndarray:
+    x = np.asarray(x, float)
+    return x[np.isfinite(x)]
 
 
 def table(runs: list[dict]) -> str:
@@ -131,12 +59,20 @@ def table(runs: list[dict]) -> str:
         "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     for r in runs:
-        s, f = r["summary"], r["final"]
-        f = f[np.isfinite(f)]
-        lo, hi = stats.stratified_bootstrap_ci(f) if f.size else (np.nan, np.nan)
+        s, f = r["summary"], _finite(r["final"])
         wall = s["run_seconds"] + s["compile_seconds"]
+        if not f.size:
+            lines.append(
+                f"| {name(r)} | {s['algo']} | {s['env']} | {s['seeds']} | every seed diverged "
+                f"| | | | | {s['env_steps_per_seed']:,} | {wall:.0f} | | | "
+                f"{s['device']['device_kind']} |"
+            )
+            continue
+        lo, hi = stats.stratified_bootstrap_ci(f)
+        diverged = len(s.get("diverged_seeds") or [])
+        seeds = f"{s['seeds']}" + (f" ({diverged} diverged)" if diverged else "")
         lines.append(
-            f"| {name(r)} | {s['algo']} | {s['env']} | {s['seeds']} | {f.mean():.0f} ± {f.std():.0f} | "
+            f"| {name(r)} | {s['algo']} | {s['env']} | {seeds} | {f.mean():.0f} ± {f.std():.0f} | "
             f"{stats.iqm(f):.0f} [{lo:.0f}, {hi:.0f}] | {f.min():.0f} | {f.max():.0f} | "
             f"{np.mean(s['episodes_per_seed']):.0f} | {s['env_steps_per_seed']:,} | {wall:.0f} | "
             f"{wall / s['seeds']:.0f} | {s['env_steps_per_second']:,.0f} | "
@@ -155,7 +91,10 @@ def sac_vs_ppo(runs: list[dict]) -> str:
         env = x["summary"]["env"]
         for y in runs:
             if y["summary"]["algo"] in ("ppo", "ppo_base") and y["summary"]["env"] == env:
-                p, lo, hi = stats.probability_of_improvement_ci(x["final"], y["final"])
+                fx, fy = _finite(x["final"]), _finite(y["final"])
+                if not (fx.size and fy.size):
+                    continue
+                p, lo, hi = stats.probability_of_improvement_ci(fx, fy)
                 lines.append(
                     f"| {env} | SAC ({name(x)}) > {y['summary']['algo']} ({name(y)}) | "
                     f"{p:.2f} [{lo:.2f}, {hi:.2f}] |"
@@ -200,20 +139,27 @@ def no_eval_note(runs: list[dict]) -> str:
     )
 
 
-def gait_section(runs: list[dict], th: gaits.GaitThresholds) -> str:
-    from rlbench.evaluate import rollouts
+def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None) -> str:
+    from rlbench.evaluate import load_run, rollouts
 
     lines = []
     for r in runs:
         s = r["summary"]
         has_policy = os.path.isdir(os.path.join(r["dir"], "checkpoint")) or os.path.exists(
-            os.path.join(r["dir"], "policy.msgpack")
+            os.path.join(r["dir"], results.POLICY_FILE)
         )
         if s["env"] not in ("hopper", "halfcheetah") or not has_policy:
             continue
-        ro = rollouts(r["dir"])
+        if not _finite(r["final"]).size:
+            lines.append(f"- {name(r)}: every seed diverged; no policy to label")
+            continue
+        if say:
+            say(f"gaits: one episode per seed of {name(r)}")
+        ro = rollouts(load_run(r["dir"]))
         labels = []
         for i in range(ro["returns"].shape[0]):
+            if not np.isfinite(r["final"][i]):
+                continue  # a diverged seed's policy holds NaNs
             n = max(1, int(ro["lengths"][i]))
             traj = {k: ro[k][i, :n] for k in ("x_velocity", "torso_angle", "terminated")}
             if s["env"] == "hopper":
@@ -227,19 +173,85 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds) -> str:
     return "\n".join(lines) or "No run with a saved policy of a MuJoCo task."
 
 
+FAILED_FRACTION = 0.5  # an evaluation episode below this fraction of its seed's median failed
+
+
+def episode_spread(returns: np.ndarray) -> dict:
+    """Evaluation episodes [S, E] of a run: their quantiles over every episode, and the share
+    of failed episodes (below FAILED_FRACTION of their own seed's median: a policy that usually
+    runs and sometimes falls, not a seed that is weak throughout)."""
+    r = np.asarray(returns, float)
+    median = np.median(r, axis=1, keepdims=True)
+    failed = r < FAILED_FRACTION * np.where(median > 0, median, np.inf)
+    q = np.percentile(r, [0, 10, 50, 90, 100])
+    return {"quantiles": q.tolist(), "failed_share": float(failed.mean()), "episodes": r.size}
+
+
+def gymnasium_section(runs: list[dict]) -> str:
+    """Per run: the same final policies in Gymnasium beside MJX, seeds within tolerance, and the
+    spread of the Gymnasium episodes (where ``rlbench.evaluate --gymnasium`` has run)."""
+    from rlbench.evaluate import gap_text
+
+    lines = [
+        "| run | MJX | Gymnasium | seeds within tolerance | largest gap | episodes: min / p10 / "
+        "median / p90 / max | failed episodes |",
+        "|---|---:|---:|---:|---|---|---:|",
+    ]
+    for r in runs:
+        g = r["gymnasium"]
+        if g is None:
+            lines.append(
+                f"| {name(r)} | not checked (`python -m rlbench.evaluate RUN --gymnasium`) | | | | | |"
+            )
+            continue
+        within = g["within_tolerance_per_seed"]
+        worst = int(np.argmax(g["relative_gap_per_seed"]))
+        spread = episode_spread(g["gymnasium_returns"])
+        q = " / ".join(f"{x:,.0f}" for x in spread["quantiles"])
+        lines.append(
+            f"| {name(r)} | {g['mjx_mean']:,.0f} ± {g['mjx_std']:,.0f} | "
+            f"{g['gymnasium_mean']:,.0f} ± {g['gymnasium_std']:,.0f} | {sum(within)}/{len(within)} "
+            f"| seed {worst}: {gap_text(g, worst)} | {q} | "
+            f"{100 * spread['failed_share']:.0f}% of {spread['episodes']} |"
+        )
+    return "\n".join(lines)
+
+
+def study_section(study: dict) -> str:
+    """What a study ran, with what command, on what, for how long (from its study.json)."""
+    plan, sessions = study["plan"], study.get("sessions", [])
+    seconds = sum(x["seconds"] for x in sessions)
+    last = sessions[-1] if sessions else {}
+    return (
+        f"Study `{plan['study']}`: {len(plan['runs'])} runs x {plan['seeds']} seeds, made with "
+        f"`{study['command']}`; training, checks and videos took {seconds / 60:.1f} min on "
+        f"{last.get('workers', 1)} x {last.get('device', '?')}"
+        + (f" over {len(sessions)} sessions (resumed)" if len(sessions) > 1 else "")
+        + ". Each run's own command is in its summary.json."
+    )
+
+
 def write_report(
     run_dirs: list[str],
     out_dir: str,
     with_gaits: bool = True,
     th: gaits.GaitThresholds | None = None,
+    say=None,
+    study: dict | None = None,
 ) -> str:
+    from rlbench.evaluate import NEAR_ZERO
+    from rlbench.evaluate import TRANSFER_TOLERANCE as TOLERANCE
+
     th = th or gaits.GaitThresholds()
+    runs = load(run_dirs)  # every input is read (and refused if damaged) before any output
     os.makedirs(out_dir, exist_ok=True)
-    runs = load(run_dirs)
+    if say:
+        say(f"{len(runs)} runs read; drawing the curves")
     figs = curves(runs, out_dir)
     parts = [
         "# rlbench report",
         "",
+        *([study_section(study), ""] if study else []),
         "Runs: " + ", ".join(f"`{r['dir']}`" for r in runs),
         "",
         "## Training curves",
@@ -266,11 +278,20 @@ def write_report(
         "",
         cost(runs),
         "",
+        "## The same policies in Gymnasium",
+        "",
+        "Each seed's final policy played in Gymnasium's own v4 environment on CPU MuJoCo. A seed "
+        f"is within tolerance when its Gymnasium mean is within {TOLERANCE:.0%} of its MJX mean "
+        f"(for MJX returns nearer zero than {NEAR_ZERO:.0f}: within {TOLERANCE * NEAR_ZERO:.0f} "
+        "in absolute terms). Failed episodes: below half their own seed's median return.",
+        "",
+        gymnasium_section(runs),
+        "",
         "## Gaits",
         "",
         f"Labels from one deterministic episode per seed (thresholds: {th}).",
         "",
-        gait_section(runs, th) if with_gaits else "Not computed (--no-gaits).",
+        gait_section(runs, th, say) if with_gaits else "Not computed (--no-gaits).",
         "",
     ]
     path = os.path.join(out_dir, "report.md")
@@ -294,7 +315,15 @@ def main(argv=None):
     th = gaits.GaitThresholds(
         **{f.name: getattr(args, f.name) for f in dataclasses.fields(gaits.GaitThresholds)}
     )
-    print(write_report(args.run_dirs, args.out, not args.no_gaits, th))
+    from rlbench.console import quiet
+
+    quiet()
+    say = lambda line: print(f"[rlbench.report] {line}", file=sys.stderr, flush=True)
+    try:
+        print(write_report(args.run_dirs, args.out, not args.no_gaits, th, say))
+    except results.RunFileError as e:
+        print(f"rlbench.report: {e}", file=sys.stderr)
+        sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -1,8 +1,11 @@
-"""Pieces both algorithms share: the iteration scan with periodic evaluation, and evaluation.
+"""What every algorithm shares: the iteration scan with periodic evaluation, the deterministic
+episode rollout (training's evaluations and ``rlbench.evaluate`` both use it), and the wrappers
+that turn an algorithm module into ``chunk(state, start)`` and ``train(key)``.
 
-An algorithm supplies ``update(cfg, env, state, iteration) -> (state, metrics)`` (one logged
-iteration) and ``act_deterministic(cfg, action_size, state, obs [N, D]) -> actions [N, A]``; its
-state record carries the seed's ``key``. Everything here is unbatched over seeds.
+An algorithm module supplies ``init(cfg, env, key) -> state``, ``update(cfg, env, state,
+iteration) -> (state, metrics)`` (one logged iteration), ``policy_of(state) -> policy`` and
+``act_policy(cfg, action_size, policy, obs [N, D]) -> actions [N, A]``; its state carries the
+seed's ``key``. Everything here is unbatched over seeds.
 """
 
 from __future__ import annotations
@@ -14,6 +17,16 @@ import jax
 import jax.numpy as jnp
 
 from rlbench.envs import TrainEnv
+
+
+def all_finite(tree) -> jax.Array:
+    """[] bool: every element of every leaf is finite."""
+    return jnp.all(jnp.array([jnp.all(jnp.isfinite(x)) for x in jax.tree.leaves(tree)]))
+
+
+def tree_bytes(tree) -> int:
+    """Bytes of every array (or ``jax.ShapeDtypeStruct``) in a pytree."""
+    return sum(x.size * jnp.dtype(x.dtype).itemsize for x in jax.tree.leaves(tree))
 
 
 def episode_stats(done: jax.Array, done_return: jax.Array, done_length: jax.Array) -> dict:
@@ -35,29 +48,34 @@ def episode_stats(done: jax.Array, done_return: jax.Array, done_length: jax.Arra
     }
 
 
-def evaluate(
+def run_episodes(
     env: TrainEnv,
     act: Callable[[jax.Array], jax.Array],
     key: jax.Array,
     num_episodes: int,
-) -> jax.Array:
-    """Mean undiscounted return of ``num_episodes`` fresh episodes under a deterministic policy.
+    steps: int | None = None,
+    record: Callable | None = None,
+):
+    """``num_episodes`` fresh episodes under a deterministic policy, stepped together.
 
-    act: obs [N, D] -> actions [N, A] (already within the action bounds). Runs the full time limit
-    and counts each episode's rewards up to its first end.
+    act: obs [N, D] -> actions [N, A] (already within the action bounds). Runs ``steps`` steps
+    (the time limit by default) and counts each episode's rewards up to its first end.
+    record(ts, next_ts, alive [N]) -> a pytree of one step's records, if given.
+    Returns (returns [N], records with leaves [T, N, ...] or None).
     """
     ts = jax.vmap(env.reset)(jax.random.split(key, num_episodes))
 
     def body(carry, _):
         ts, alive, total = carry
-        ts = jax.vmap(env.step)(ts, act(ts.obs))
-        total = total + alive * ts.reward
-        alive = alive * (1.0 - ts.done)
-        return (ts, alive, total), None
+        nxt = jax.vmap(env.step)(ts, act(ts.obs))
+        total = total + alive * nxt.reward
+        rec = None if record is None else record(ts, nxt, alive)
+        alive = alive * (1.0 - nxt.done)
+        return (nxt, alive, total), rec
 
     init = (ts, jnp.ones(num_episodes), jnp.zeros(num_episodes))
-    (_, _, total), _ = jax.lax.scan(body, init, None, length=env.episode_length)
-    return total.mean()
+    (_, _, total), records = jax.lax.scan(body, init, None, length=steps or env.episode_length)
+    return total, records
 
 
 def scan_iterations(
@@ -89,18 +107,20 @@ def scan_iterations(
     return jax.lax.scan(body, state, start + jnp.arange(num))
 
 
-def evaluate_state(act_deterministic: Callable, cfg, env: TrainEnv, state, iteration) -> jax.Array:
-    """The periodic evaluation of ``state`` at ``iteration``: fresh episodes from a key of its own."""
+def evaluate_state(algo, cfg, env: TrainEnv, state, iteration) -> jax.Array:
+    """The periodic evaluation of ``state`` at ``iteration``: the mean return of
+    ``cfg.eval_episodes`` fresh episodes from a key of its own."""
     key = jax.random.fold_in(jax.random.fold_in(state.key, 0xE5A1), iteration)
-    act = partial(act_deterministic, cfg, env.action_size, state)
-    return evaluate(env, act, key, cfg.eval_episodes)
+    act = partial(algo.act_policy, cfg, env.action_size, algo.policy_of(state))
+    return run_episodes(env, act, key, cfg.eval_episodes)[0].mean()
 
 
-def make_chunk(update: Callable, act_deterministic: Callable, cfg, env: TrainEnv, num: int):
-    """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations from ``start``."""
+def make_chunk(algo, cfg, env: TrainEnv, num: int):
+    """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations of the algorithm
+    module ``algo`` from ``start``."""
     return lambda state, start: scan_iterations(
-        partial(update, cfg, env),
-        partial(evaluate_state, act_deterministic, cfg, env),
+        partial(algo.update, cfg, env),
+        partial(evaluate_state, algo, cfg, env),
         state,
         start,
         num,
@@ -109,7 +129,8 @@ def make_chunk(update: Callable, act_deterministic: Callable, cfg, env: TrainEnv
     )
 
 
-def make_train(init: Callable, update: Callable, act_deterministic: Callable, cfg, env: TrainEnv):
-    """train(key) -> (final state, metrics with leaves [num_iterations]); ``init(cfg, env, key)``."""
-    chunk = make_chunk(update, act_deterministic, cfg, env, cfg.num_iterations)
-    return lambda key: chunk(init(cfg, env, key), 0)
+def make_train(algo, cfg, env: TrainEnv):
+    """train(key) -> (final state, metrics with leaves [num_iterations]) for the algorithm module
+    ``algo``; seeds are added from outside (``rlbench.parallel.over_seeds``)."""
+    chunk = make_chunk(algo, cfg, env, cfg.num_iterations)
+    return lambda key: chunk(algo.init(cfg, env, key), 0)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
+import time
 
 import numpy as np
 
@@ -70,39 +72,62 @@ def frame_stride(dt: float, max_fps: float) -> int:
     return max(1, int(np.ceil(1.0 / (dt * max_fps) - 1e-9)))
 
 
+def write_video(path: str, frames: np.ndarray, fps: float) -> None:
+    """An MP4 written under a temporary name and moved into place (never half a file)."""
+    import mediapy
+
+    from rlbench.results import atomic_path
+
+    tmp, commit = atomic_path(path)
+    try:
+        mediapy.write_video(tmp, frames, fps=fps, crf=CRF)
+        commit()
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
 def write_videos(
-    run_dir: str,
+    run,
     steps: int | None = None,
     width: int = 240,
     height: int = 180,
     max_fps: float = 30.0,
+    say=None,
 ) -> list[str]:
     """One video per seed and a mosaic of all, of the first ``steps`` steps of each seed's
-    deterministic episode (the whole episode by default), in real time."""
-    import mediapy
+    deterministic episode (the whole episode by default), in real time. ``run`` is a
+    ``rlbench.evaluate.LoadedRun``; ``say(line)`` after each seed."""
+    from rlbench.evaluate import rollouts
 
-    from rlbench.evaluate import load_run, rollouts
-
-    _, _, env, _ = load_run(run_dir)
-    r = rollouts(run_dir)  # the whole episode, so each label carries the episode's full return
+    r = rollouts(run)  # the whole episode, so each label carries the episode's full return
     if "qpos" not in r:
         raise ValueError("this task has no MuJoCo model to render")
+    env = run.env
     stride = frame_stride(env.env.dt, max_fps)
     fps = 1.0 / (env.env.dt * stride)
-    out_dir = os.path.join(run_dir, "videos")
+    out_dir = os.path.join(run.run_dir, "videos")
     os.makedirs(out_dir, exist_ok=True)
     paths, tiles = [], []
     for s in range(r["returns"].shape[0]):
-        n = max(1, int(r["lengths"][s]) if steps is None else min(steps, int(r["lengths"][s])))
+        t0 = time.perf_counter()
+        length = int(r["lengths"][s])
+        n = max(1, length if steps is None else min(steps, length))
         qpos, qvel = r["qpos"][s, :n:stride], r["qvel"][s, :n:stride]
         frames = render_frames(env.env.mj_model, qpos, qvel, width, height)
-        frames = label(frames, f"seed {s}  return {r['returns'][s]:.0f}")
+        # the episode shown: one fresh deterministic episode (evaluate's key 12345), not the
+        # evaluation episodes behind summary.json's final return
+        frames = label(frames, f"seed {s}: return {r['returns'][s]:.0f}, {length} steps")
         path = os.path.join(out_dir, f"seed_{s}.mp4")
-        mediapy.write_video(path, frames, fps=fps, crf=CRF)
+        write_video(path, frames, fps)
         paths.append(path)
         tiles.append(frames)
+        if say:
+            say(
+                f"seed {s + 1}/{len(r['returns'])}: {len(frames)} frames ({time.perf_counter() - t0:.0f} s)"
+            )
     path = os.path.join(out_dir, "mosaic.mp4")
-    mediapy.write_video(path, mosaic(tiles, columns=min(len(tiles), 3)), fps=fps, crf=CRF)
+    write_video(path, mosaic(tiles, columns=min(len(tiles), 3)), fps)
     return [*paths, path]
 
 
@@ -112,8 +137,8 @@ def main(argv=None):
     p.add_argument(
         "--steps", type=int, default=None, help="episode steps to render (default: all, up to 1000)"
     )
-    p.add_argument("--width", type=int, default=240)
-    p.add_argument("--height", type=int, default=180)
+    p.add_argument("--width", type=int, default=240, help="pixels per tile")
+    p.add_argument("--height", type=int, default=180, help="pixels per tile")
     p.add_argument(
         "--max-fps",
         type=float,
@@ -123,7 +148,24 @@ def main(argv=None):
     args = p.parse_args(argv)
     if args.steps is not None and args.steps < 1:
         p.error(f"--steps must be at least 1, got {args.steps}")
-    for path in write_videos(args.run_dir, args.steps, args.width, args.height, args.max_fps):
+    for name in ("width", "height"):
+        if not 16 <= getattr(args, name) <= 4096:
+            p.error(f"--{name} must be between 16 and 4096 pixels, got {getattr(args, name)}")
+    if not (args.max_fps > 0 and np.isfinite(args.max_fps)):
+        p.error(f"--max-fps must be a positive number, got {args.max_fps}")
+    from rlbench.console import quiet
+    from rlbench.evaluate import load_run
+    from rlbench.results import RunFileError
+
+    quiet()
+    say = lambda line: print(f"[rlbench.video] {line}", file=sys.stderr, flush=True)
+    try:
+        run = load_run(args.run_dir)
+    except RunFileError as e:
+        print(f"rlbench.video: {e}", file=sys.stderr)
+        sys.exit(2)
+    say(f"rolling out {run.run_cfg.seeds} seeds ...")
+    for path in write_videos(run, args.steps, args.width, args.height, args.max_fps, say):
         print(path)
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from rlbench import results
 from rlbench.config import ConfigError, EnvConfig, PPOConfig, RunConfig, SACConfig
 from rlbench.parallel import SeedSharding
-from rlbench.run import execute
+from rlbench.run import run_one
 
 CFGS = {
     "ppo": PPOConfig(
@@ -45,7 +45,7 @@ def main(out_dir):
             run_cfg = RunConfig(
                 algo=algo, seeds=4, devices=devices, env=EnvConfig(name="pointmass")
             )
-            execute(run_cfg, cfg, os.path.join(out_dir, f"{algo}_{devices}"))
+            run_one(run_cfg, cfg, os.path.join(out_dir, f"{algo}_{devices}"), False, "sharded")
         a = results.read_metrics(os.path.join(out_dir, f"{algo}_1"))
         b = results.read_metrics(os.path.join(out_dir, f"{algo}_4"))
         found[algo] = {
@@ -64,10 +64,12 @@ def main(out_dir):
     found["shards"] = sorted(len(s.data) for s in x.addressable_shards)
     found["shard_devices"] = len(x.sharding.device_set)
     try:
-        execute(
+        run_one(
             RunConfig(algo="ppo", seeds=6, env=EnvConfig(name="pointmass")),
             CFGS["ppo"],
             os.path.join(out_dir, "bad"),
+            False,
+            "sharded",
         )
         found["uneven_error"] = None
     except ConfigError as e:

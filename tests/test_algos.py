@@ -8,6 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from rlbench import training
 from rlbench.algos import ppo, sac
 from rlbench.config import PPOConfig, SACConfig
 from rlbench.envs import TrainEnv
@@ -53,7 +54,7 @@ CASES = {
 @pytest.fixture(scope="module", params=list(CASES))
 def trained(request):
     mod, cfg = CASES[request.param]
-    train = mod.make_train(cfg, ENV)
+    train = training.make_train(mod, cfg, ENV)
     keys = seed_keys(0, 3)
     batched = jax.jit(over_seeds(train))(keys)
     return request.param, train, keys, batched
@@ -124,7 +125,7 @@ def test_metrics_have_seed_and_iteration_axes(trained):
 
 
 def test_one_diverging_seed_leaves_the_others_bit_identical():
-    chunk = jax.jit(over_seeds(ppo.make_chunk(PPO_CFG, ENV, 4)))
+    chunk = jax.jit(over_seeds(training.make_chunk(ppo, PPO_CFG, ENV, 4)))
     init = jax.jit(over_seeds(lambda k: ppo.init(PPO_CFG, ENV, k)))
     state = init(seed_keys(0, 3))
     _, clean = chunk(state, 0)
@@ -151,14 +152,19 @@ def test_sac_warm_up_acts_uniformly_without_learning_then_follows_the_policy():
             return jnp.concatenate([jnp.full(a, 5.0), jnp.full(a, -10.0)])
         return jnp.zeros_like(x)
 
-    state = state.replace(actor_params=jax.tree.map(saturated, state.actor_params))
+    learner = state.learner.replace(
+        actor_params=jax.tree.map(saturated, state.learner.actor_params)
+    )
+    state = state.replace(learner=learner)
     update = jax.jit(partial(sac.update, cfg, ENV))
     n = cfg.env_steps_per_iter_per_env
     warm, m = update(state, 0)
     assert cfg.warmup_iterations >= 1 and np.isnan(m["critic_loss"])
     for k in ("actor_params", "critic_params", "log_alpha"):
         for before, after in zip(
-            jax.tree.leaves(getattr(state, k)), jax.tree.leaves(getattr(warm, k)), strict=True
+            jax.tree.leaves(getattr(state.learner, k)),
+            jax.tree.leaves(getattr(warm.learner, k)),
+            strict=True,
         ):
             np.testing.assert_array_equal(before, after, err_msg=k)
     acts = np.asarray(warm.buffer.data["action"][:n])
@@ -169,7 +175,9 @@ def test_sac_warm_up_acts_uniformly_without_learning_then_follows_the_policy():
     assert not all(
         np.array_equal(x, y)
         for x, y in zip(
-            jax.tree.leaves(learned.actor_params), jax.tree.leaves(warm.actor_params), strict=True
+            jax.tree.leaves(learned.learner.actor_params),
+            jax.tree.leaves(warm.learner.actor_params),
+            strict=True,
         )
     )
     first = np.asarray(learned.buffer.data["action"][n])
@@ -196,66 +204,90 @@ def test_sac_iteration_traces_the_physics_once():
 
 
 def test_sac_keeps_the_learner_only_where_learning():
-    """keep_learner_if takes the learner's fields from the updated state when learning and from
-    the old one otherwise, and never the buffer or environments from the updated state."""
+    """keep_if takes the learner and its key from the updated pair when learning and the old
+    pair otherwise, leaf by leaf."""
     old = sac.init(SAC_CFG, ENV, jax.random.PRNGKey(1))
-    new = jax.tree.map(lambda x: x + 1 if jnp.issubdtype(x.dtype, jnp.floating) else x, old)
-    new = new.replace(key=jax.random.PRNGKey(2))
-    for learning, want in ((True, new), (False, old)):
-        got = sac.keep_learner_if(jnp.asarray(learning), new, old)
-        for f in sac.LEARNER_FIELDS:
-            for g, w in zip(
-                jax.tree.leaves(getattr(got, f)), jax.tree.leaves(getattr(want, f)), strict=True
-            ):
-                np.testing.assert_array_equal(g, w, err_msg=f)
-        for f in ("buffer", "env_state"):
-            for g, o in zip(
-                jax.tree.leaves(getattr(got, f)), jax.tree.leaves(getattr(old, f)), strict=True
-            ):
-                np.testing.assert_array_equal(g, o, err_msg=f)
+    bumped = jax.tree.map(lambda x: x + 1 if jnp.issubdtype(x.dtype, jnp.floating) else x, old)
+    new = (bumped.learner, jax.random.PRNGKey(2))
+    for learning, want in ((True, new), (False, (old.learner, old.key))):
+        got = sac.keep_if(jnp.asarray(learning), new, (old.learner, old.key))
+        for g, w in zip(jax.tree.leaves(got), jax.tree.leaves(want), strict=True):
+            np.testing.assert_array_equal(g, w)
 
 
-@pytest.mark.parametrize("alpha_lr", [0.0, 1e-2])
+@pytest.mark.parametrize("alpha_lr", [None, 1e-2])
 def test_sac_temperature_steps_at_its_own_learning_rate(alpha_lr):
     """Adam's first step is learning_rate x sign(gradient) (m / sqrt(v) = +-1), so one update
     moves log alpha by exactly the temperature's step size and no weight by more than the
-    networks' (1e-3 here); alpha_learning_rate 0 keeps the networks' for the temperature."""
+    networks' (1e-3 here); alpha_learning_rate null keeps the networks' for the temperature."""
     from dataclasses import replace
 
     cfg = replace(SAC_CFG, alpha_learning_rate=alpha_lr)
     state = sac.init(cfg, ENV, jax.random.PRNGKey(5))
     warm, _ = jax.jit(partial(sac.update, cfg, ENV))(state, 0)  # fills the buffer, no update
-    after, _ = jax.jit(partial(sac.gradient_update, cfg, ENV.action_size))(warm)
-    step = abs(float(after.log_alpha - warm.log_alpha))
+    step_fn = partial(sac.gradient_update, cfg, ENV.action_size, warm.buffer)
+    (after, _), _ = jax.jit(step_fn)((warm.learner, warm.key))
+    step = abs(float(after.log_alpha - warm.learner.log_alpha))
     np.testing.assert_allclose(step, alpha_lr or cfg.learning_rate, rtol=1e-3)
     moved = max(
         float(np.max(np.abs(x - y)))
         for x, y in zip(
-            jax.tree.leaves(after.actor_params), jax.tree.leaves(warm.actor_params), strict=True
+            jax.tree.leaves(after.actor_params),
+            jax.tree.leaves(warm.learner.actor_params),
+            strict=True,
         )
     )
     assert moved <= cfg.learning_rate * (1 + 1e-3)
 
 
-def test_sac_memory_estimate_and_refusal(monkeypatch, tmp_path):
-    from rlbench import envs, parallel
-    from rlbench.config import ConfigError, EnvConfig, RunConfig
-    from rlbench.run import execute
+def test_sac_update_is_its_three_steps_and_the_target_update():
+    """gradient_update is exactly critic_step, actor_step and temperature_step in turn on one
+    minibatch, then the Polyak target update: the pieces the profiler times are the update."""
+    from rlbench import ops
+    from rlbench.buffer import sample
 
-    hopper_like = TrainEnv(PointMass(), 50)
+    state = sac.init(SAC_CFG, ENV, jax.random.PRNGKey(7))
+    warm, _ = jax.jit(partial(sac.update, SAC_CFG, ENV))(state, 0)
+    a = ENV.action_size
+
+    def by_hand(learner, key):
+        key, sample_key, critic_key, actor_key = jax.random.split(key, 4)
+        batch = sample(warm.buffer, sample_key, SAC_CFG.batch_size)
+        learner, _ = sac.critic_step(SAC_CFG, a, learner, batch, critic_key)
+        learner, log_prob, _ = sac.actor_step(SAC_CFG, a, learner, batch["obs"], actor_key)
+        learner, _ = sac.temperature_step(SAC_CFG, a, learner, log_prob)
+        target = ops.soft_update(learner.target_critic_params, learner.critic_params, SAC_CFG.tau)
+        return learner.replace(target_critic_params=target), key
+
+    want = jax.jit(by_hand)(warm.learner, warm.key)
+    got, _ = jax.jit(partial(sac.gradient_update, SAC_CFG, a, warm.buffer))(
+        (warm.learner, warm.key)
+    )
+    for g, w in zip(jax.tree.leaves(got), jax.tree.leaves(want), strict=True):
+        np.testing.assert_array_equal(g, w)
+
+
+def test_memory_estimates_count_the_state_as_eval_shape_sees_it(monkeypatch, tmp_path):
+    """A seed's bytes are its state's (the replay buffer dominates SAC's: 1M transitions of
+    2 obs + action + reward + done as float32) plus working arrays; a run that would not fit
+    is refused before anything is allocated, naming how many seeds would."""
+    from rlbench import driver, envs, parallel
+    from rlbench.config import ConfigError, EnvConfig, RunConfig
+
+    probe = TrainEnv(PointMass(), 50)
     study = SACConfig()  # buffer 1M, batch 256, 256-256 networks
-    need = sac.memory_bytes(study, hopper_like, seeds=5)
-    # 5 x 1M transitions of (2 obs + action + reward + done) float32 = 5 x 1M x 28 bytes, + nets
-    assert 5 * 28e6 <= need < 5 * 28e6 * 1.2
+    need = sac.memory_bytes(study, probe)
+    assert 28e6 <= need < 28e6 * 1.2
     cheetah = envs.TrainEnv(envs.make("halfcheetah"), 1000)
-    assert sac.memory_bytes(study, cheetah, seeds=5) < 80e9 / 10  # 5 seeds x 1M fit an 80 GB card
+    assert 5 * sac.memory_bytes(study, cheetah) < 80e9 / 10  # 5 seeds x 1M fit an 80 GB card
+    tuned = dataclasses.replace(PPO_CFG, num_envs=2048, rollout_steps=16, total_steps=65536)
+    assert ppo.memory_bytes(tuned, cheetah) > 2048 * 16 * 17 * 4 * 3  # rollouts held 3 times
 
     monkeypatch.setattr(parallel, "device_memory_bytes", lambda: 2**30)
     run_cfg = RunConfig(algo="sac", seeds=64, env=EnvConfig(name="pointmass", episode_length=50))
-    with pytest.raises(
-        ConfigError, match=r"seeds=64 x algo.buffer_size=1000000 .* at most \d+ seeds"
-    ):
-        execute(run_cfg, study, str(tmp_path))
+    with pytest.raises(ConfigError, match=r"seeds=64 needs about .* at most \d+ seeds per device"):
+        driver.check_memory(run_cfg, sac, study, probe, 1)
+    driver.check_memory(dataclasses.replace(run_cfg, seeds=2), sac, study, probe, 1)
 
 
 def test_reward_normalisation_against_a_numpy_loop():
@@ -298,7 +330,7 @@ def test_ppo_with_reward_normalisation_reports_raw_returns_and_learns():
     before any update differs), and the point mass still improves."""
     cfg = dataclasses.replace(PPO_CFG, normalize_reward=True)
     keys = jax.random.split(jax.random.PRNGKey(0), 2)
-    _, m_n = jax.jit(jax.vmap(ppo.make_train(cfg, ENV)))(keys)
+    _, m_n = jax.jit(jax.vmap(training.make_train(ppo, cfg, ENV)))(keys)
 
     def first_iteration(key):  # train's first iteration without normalisation, nothing more
         return ppo.update(PPO_CFG, ENV, ppo.init(PPO_CFG, ENV, key), 0)[1]["return_mean"]

@@ -1,23 +1,16 @@
-"""Bad input fails before anything compiles, with a message naming the field and what is allowed."""
+"""Bad input fails before anything compiles, with a message naming the field and what is allowed;
+the presets build with the values their comments state."""
 
-import os
+import dataclasses
 
 import pytest
-from hydra import compose, initialize_config_dir
-from hydra.errors import HydraException
-from omegaconf import OmegaConf
-from omegaconf.errors import OmegaConfBaseException
 
-from rlbench.config import ConfigError
-from rlbench.run import CONFIG_DIR, build_configs
+from rlbench import cli
+from rlbench.config import ALGORITHMS, PPOConfig, RunConfig, SACConfig, build_configs, config_dict
 
 
 def configs(overrides):
-    with initialize_config_dir(config_dir=CONFIG_DIR, version_base=None):
-        cfg = compose(config_name="config", overrides=overrides)
-    d = OmegaConf.to_container(cfg, resolve=True)
-    d.pop("resume"), d.pop("matmul_precision")
-    return build_configs(d)
+    return cli.build(overrides)[:2]
 
 
 @pytest.mark.parametrize(
@@ -28,19 +21,22 @@ def test_every_paper_preset_builds_with_the_study_values(algo, env):
     run, cfg = configs([f"experiment=paper_{algo}_{env}"])
     assert run.algo == algo and run.env.name == env and run.seeds == 5
     assert cfg.total_steps == 1_000_000 and cfg.learning_rate == 3e-4 and cfg.gamma == 0.99
+    assert (run.env.solver_iterations, run.env.ls_iterations) == (0, 0)  # the model file's
     if algo == "sac":
         assert (cfg.tau, cfg.batch_size, cfg.buffer_size) == (0.005, 256, 1_000_000)
+        assert cfg.num_envs == 1 and cfg.updates_per_step == 1
     else:
         assert (cfg.clip_eps, cfg.init_std, cfg.learn_std) == (0.2, 0.5, False)
         assert cfg.actor_hidden == (64, 64) and cfg.activation == "relu"
         assert cfg.rollout_steps == 2048 and cfg.num_envs == 1
     if algo == "ppo":
         assert (cfg.gae_lambda, cfg.num_epochs, cfg.vf_coef, cfg.ent_coef) == (0.95, 10, 0.5, 0.01)
-        assert cfg.minibatch_size == 2048 // 32
+        assert cfg.minibatch_size == 2048 // 32 and cfg.variant == "gae"
+    if algo == "ppo_base":
+        assert cfg.variant == "base" and cfg.num_minibatches == 1
 
 
-# the presets that cap the constraint solver, as every GPU run of them did
-SOLVER_CAPPED = [
+GPU_PRESETS = [
     "tuned_ppo_hopper",
     "tuned_ppo_halfcheetah",
     "tuned_sac_hopper",
@@ -50,30 +46,44 @@ SOLVER_CAPPED = [
 ]
 
 
-def gpu_runs(runs_file):
-    """``(label, budget, overrides)`` rows of a ``benchmarks/`` runs file, as grid.py reads them."""
-    from benchmarks.grid import read_runs
-
-    return read_runs(os.path.join(os.path.dirname(__file__), "..", "benchmarks", runs_file))
-
-
-@pytest.mark.parametrize("name", ["quick", *SOLVER_CAPPED, "zoo_ppo_halfcheetah"])
+@pytest.mark.parametrize("name", ["quick", *GPU_PRESETS, "zoo_ppo_halfcheetah"])
 def test_other_presets_build(name):
     algo = "sac" if "sac" in name else "ppo"
-    configs([f"algo={algo}", f"experiment={name}"])
+    run, _ = configs([f"algo={algo}", f"experiment={name}"])
+    assert run.algo == algo
 
 
-@pytest.mark.parametrize("name", SOLVER_CAPPED)
-def test_tuned_presets_cap_the_solver_as_their_gpu_runs_did(name):
+@pytest.mark.parametrize("name", GPU_PRESETS)
+def test_gpu_presets_cap_the_solver_and_solver_model_undoes_it(name):
     run, _ = configs([f"experiment={name}"])
     assert (run.env.solver_iterations, run.env.ls_iterations) == (4, 8)
-    run, _ = configs([f"experiment={name}", "env.solver_iterations=0", "env.ls_iterations=0"])
-    assert (run.env.solver_iterations, run.env.ls_iterations) == (0, 0)  # the model file's
-
-
-def test_paper_presets_keep_the_model_files_solver():
-    run, _ = configs(["experiment=paper_sac_hopper"])
+    run, _ = configs([f"experiment={name}", "solver=model"])
     assert (run.env.solver_iterations, run.env.ls_iterations) == (0, 0)
+    run, _ = configs(["solver=capped"])
+    assert (run.env.solver_iterations, run.env.ls_iterations) == (4, 8)
+
+
+@pytest.mark.parametrize("env", ["hopper", "halfcheetah"])
+def test_tuned_sac_is_the_study_sac_from_64_environments(env):
+    _, tuned = configs([f"experiment=tuned_sac_{env}"])
+    _, study = configs([f"experiment=paper_sac_{env}"])
+    assert (tuned.num_envs, tuned.updates_per_step) == (64, 64)
+    same = ("learning_rate", "batch_size", "buffer_size", "gamma", "tau", "actor_hidden")
+    assert all(getattr(tuned, k) == getattr(study, k) for k in same)
+    # one gradient update per environment step, as in the study
+    assert tuned.updates_per_step == tuned.num_envs * study.updates_per_step // study.num_envs
+    _, brax = configs([f"experiment=brax_sac_{env}"])
+    assert (brax.num_envs, brax.updates_per_step, brax.batch_size, brax.learning_rate) == (
+        128,
+        16,
+        512,
+        6e-4,
+    )
+
+
+def test_tuned_ppo_halfcheetah_starts_from_std_0135():
+    _, cfg = configs(["experiment=tuned_ppo_halfcheetah"])
+    assert (cfg.init_std, cfg.learn_std, cfg.num_envs, cfg.rollout_steps) == (0.135, True, 2048, 16)
 
 
 def test_overrides_reach_the_dataclasses():
@@ -81,16 +91,47 @@ def test_overrides_reach_the_dataclasses():
     assert cfg.gae_lambda == 0.9 and run.seeds == 3 and cfg.total_steps == 65536
 
 
+def test_the_dataclasses_are_the_one_source_of_defaults():
+    """With no overrides, hydra composes exactly the dataclasses' defaults."""
+    run, cfg = configs([])
+    assert cfg == PPOConfig() and dataclasses.replace(run, env=RunConfig().env) == RunConfig()
+    _, sac = configs(["algo=sac"])
+    assert sac == SACConfig()
+    assert sac.target_entropy is None and sac.alpha_learning_rate is None  # null: derived
+
+
+def test_config_yaml_round_trips():
+    run, cfg = configs(["experiment=tuned_sac_hopper", "seeds=3"])
+    assert build_configs(config_dict(run, cfg)) == (run, cfg)
+
+
+def test_the_table_of_algorithms_is_what_the_command_line_offers():
+    assert set(ALGORITHMS) == {"ppo", "ppo_base", "sac"}
+    for name, spec in ALGORITHMS.items():
+        mod = spec.load()
+        for export in ("init", "update", "policy_of", "act_policy", "memory_bytes"):
+            assert callable(getattr(mod, export)), (name, export)
+
+
 BAD = [
     (["algo=ppo", "algo.num_minibatches=7"], "algo.num_minibatches"),
     (["algo=ppo", "algo.learning_rate=-1e-3"], "algo.learning_rate"),
     (["algo=ppo", "algo.learning_rate=fast"], "algo.learning_rate"),
+    (["algo=ppo", "algo.learning_rate=inf"], "algo.learning_rate"),
+    (["algo=sac", "algo.tau=nan"], "algo.tau"),
     (["seeds=0"], "seeds"),
     (["seeds=-2"], "seeds"),
     (["seeds=2.5"], "seeds"),
+    (["seeds=true"], "seeds"),
+    (["seed=18446744073709551616"], "seed"),
+    (["seed=-1"], "seed"),
+    (["out_dir="], "out_dir"),
+    (["chunk_iterations=2.5"], "chunk_iterations"),
     (["env.name=walker2d"], "env.name"),
     (["env.model=dm_control"], "env.model"),
     (["env.episode_length=0"], "env.episode_length"),
+    (["env.episode_length=1e10"], "env.episode_length"),
+    (["env.episode_length=10000000"], "env.episode_length"),
     (["algo=ppo", "algo.gamma=1.5"], "algo.gamma"),
     (["algo=ppo", "algo.gae_lambda=-0.1"], "algo.gae_lambda"),
     (["algo=ppo", "algo.clip_eps=0"], "algo.clip_eps"),
@@ -99,66 +140,41 @@ BAD = [
     (["algo=ppo", "algo.actor_hidden=[]"], "algo.actor_hidden"),
     (["algo=ppo", "algo.variant=base"], "algo.variant"),
     (["algo=ppo", "algo.total_steps=100"], "algo.total_steps"),
+    (["total_steps=1000000000000000"], "algo.total_steps"),
+    (["algo=sac", "total_steps=2000000000", "algo.log_every=1000"], "algo.total_steps"),
     (["algo=ppo", "algo.normalize_obs=maybe"], "algo.normalize_obs"),
-    (["algo=ppo", "+algo.batch_size=64"], "algo.batch_size"),
+    (["algo=ppo", "algo.batch_size=64"], "algo.batch_size"),
     (["algo=sac", "algo.tau=2"], "algo.tau"),
     (["algo=sac", "algo.batch_size=0"], "algo.batch_size"),
     (["algo=sac", "algo.buffer_size=100"], "algo.buffer_size"),
     (["algo=sac", "algo.warmup_steps=1500"], "algo.warmup_steps"),
+    (["algo=sac", "total_steps=5000", "algo.warmup_steps=5000"], "algo.warmup_steps"),
     (["algo=sac", "algo.log_every=1001", "algo.num_envs=2"], "algo.log_every"),
-    (["algo=sac", "+algo.rollout_steps=8"], "algo.rollout_steps"),
+    (["algo=sac", "algo.rollout_steps=8"], "algo.rollout_steps"),
     (["algo=sac", "algo.updates_per_step=0"], "algo.updates_per_step"),
     (["algo=sac", "algo.alpha_learning_rate=-1e-4"], "algo.alpha_learning_rate"),
     (["chunk_iterations=-1"], "chunk_iterations"),
+    (["devices=0"], "devices"),
+    (["matmul_precision=tf32"], "matmul_precision"),
+    (["experiment=paper_ppo_hopper", "algo=sac"], "experiment=paper_ppo_hopper"),
+    (["experiment=tuned_sac_hopper", "algo=ppo"], "experiment=tuned_sac_hopper"),
+    (["algo=a2c"], "algo=a2c"),
+    (["env=walker"], "env=walker"),
+    (["nonsense=1"], "nonsense"),
+    (["experiment=paper_td3_hopper"], "experiment=paper_td3_hopper"),
 ]
 
 
 @pytest.mark.parametrize("overrides,field", BAD, ids=[" ".join(o) for o, _ in BAD])
 def test_bad_values_name_their_field(overrides, field):
-    with pytest.raises(ConfigError) as info:
+    with pytest.raises(cli.CommandLineError) as info:
         configs(overrides)
-    assert field in str(info.value)
+    message = str(info.value)
+    assert field in message and "\n" not in message, message
 
 
-@pytest.mark.parametrize(
-    "overrides", [["algo=a2c"], ["env=walker"], ["nonsense=1"], ["experiment=paper_td3_hopper"]]
-)
-def test_unknown_groups_and_keys_are_refused_by_hydra(overrides):
-    with pytest.raises((HydraException, OmegaConfBaseException)) as info:
-        configs(overrides)
-    assert overrides[0].split("=")[0] in str(info.value)
-
-
-def test_tuned_ppo_halfcheetah_starts_from_std_0135_and_its_std_1_runs_stay_reproducible():
-    _, cfg = configs(["experiment=tuned_ppo_halfcheetah"])
-    assert (cfg.init_std, cfg.learn_std) == (0.135, True)
-    # the GPU runs measured from std 1.0 before session 23 keep it in their run files
-    for name in ("runs_gpu_a.txt", "runs_gpu_c.txt", "runs_gpu_c_cap.txt"):
-        rows = [r for r in gpu_runs(name) if r[0].startswith("tuned_ppo_hal")]
-        assert rows, name
-        for _, _, overrides in rows:
-            assert configs(overrides)[1].init_std == 1.0, name
-
-
-@pytest.mark.parametrize(
-    "env,runs_file", [("halfcheetah", "runs_gpu_study.txt"), ("hopper", "runs_gpu_q.txt")]
-)
-def test_tuned_sac_presets_are_the_64x64_runs_the_gpu_measured(env, runs_file):
-    [(_, _, overrides)] = [r for r in gpu_runs(runs_file) if r[0] == f"paper_sac_{env}_x64_4x8"]
-    tuned = configs([f"experiment=tuned_sac_{env}"])
-    assert tuned == configs(overrides)
-    cfg = tuned[1]
-    assert (cfg.num_envs, cfg.updates_per_step, cfg.batch_size, cfg.learning_rate) == (
-        64,
-        64,
-        256,
-        3e-4,
-    )
-    # the Brax-like form keeps its own hyperparameters under its own name
-    _, brax = configs([f"experiment=brax_sac_{env}"])
-    assert (brax.num_envs, brax.updates_per_step, brax.batch_size, brax.learning_rate) == (
-        128,
-        16,
-        512,
-        6e-4,
-    )
+def test_help_is_generated_from_the_fields_and_their_comments():
+    text = cli.help_text()
+    assert "algo.gae_lambda=0.95" in text and "GAE lambda" in text
+    assert "algo.target_entropy=null" in text and "minus the action dimension" in text
+    assert "seeds=5" in text and "deterministic=false" in text

@@ -9,9 +9,8 @@ import pytest
 
 from rlbench import envs, evaluate, results
 from rlbench.algos import ppo
-from rlbench.config import EnvConfig, PPOConfig, RunConfig
+from rlbench.config import EnvConfig, PPOConfig, RunConfig, config_dict
 from rlbench.parallel import over_seeds, seed_keys
-from rlbench.run import config_yaml
 
 # one worker builds the run and its Gymnasium comparison once for all tests (pytest -n 2 --dist loadgroup)
 pytestmark = pytest.mark.xdist_group("evaluate")
@@ -30,7 +29,7 @@ def hopper_run(tmp_path_factory):
     cfg = PPOConfig(
         total_steps=2048, num_envs=1, rollout_steps=2048, normalize_obs=True, actor_hidden=(8,)
     )
-    results.atomic_write(os.path.join(run_dir, "config.yaml"), config_yaml(run_cfg, cfg))
+    results.write_config(run_dir, results.config_yaml(config_dict(run_cfg, cfg)))
     env = envs.TrainEnv(envs.make("hopper"), 300)
     state = jax.jit(over_seeds(lambda k: ppo.init(cfg, env, k)))(seed_keys(0, 2))
     policy = ppo.policy_of(state)
@@ -48,7 +47,7 @@ def hopper_run(tmp_path_factory):
 
 def test_policy_file_round_trips(hopper_run):
     run_dir, _, policy = hopper_run
-    _, _, _, loaded = evaluate.load_run(run_dir)
+    loaded = evaluate.load_run(run_dir).policy
     for a, b in zip(jax.tree.leaves(policy), jax.tree.leaves(loaded), strict=True):
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
 
@@ -100,8 +99,8 @@ def test_normalisation_is_part_of_the_policy(hopper_run):
 
 def test_no_gymnasium_counterpart_is_refused_before_work(tmp_path):
     run_cfg = RunConfig(algo="ppo", seeds=1, env=EnvConfig(name="pointmass"))
-    results.atomic_write(
-        os.path.join(tmp_path, "config.yaml"), config_yaml(run_cfg, PPOConfig(total_steps=2048))
+    results.write_config(
+        str(tmp_path), results.config_yaml(config_dict(run_cfg, PPOConfig(total_steps=2048)))
     )
     with pytest.raises(SystemExit):
         evaluate.main([str(tmp_path), "--gymnasium"])

@@ -56,7 +56,7 @@ def test_sparse_series_are_drawn_as_lines_through_their_values():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from rlbench.report import _band
+    from rlbench.analysis.curves import _band
 
     y = np.full((2, 10), np.nan)
     y[0, [3, 7]] = [1.0, 3.0]

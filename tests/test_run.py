@@ -83,7 +83,7 @@ def test_the_policy_reads_the_same_from_the_checkpoint(full_run, tmp_path):
     only_ckpt = tmp_path / "only_checkpoint"
     shutil.copytree(d, only_ckpt, ignore=shutil.ignore_patterns(results.POLICY_FILE))
     assert not (only_ckpt / results.POLICY_FILE).exists()
-    from_file, from_ckpt = load_run(d)[3], load_run(str(only_ckpt))[3]
+    from_file, from_ckpt = load_run(d).policy, load_run(str(only_ckpt)).policy
     leaves = jax.tree.leaves(from_file)
     assert leaves
     for a, b in zip(leaves, jax.tree.leaves(from_ckpt), strict=True):  # same number of leaves
@@ -149,7 +149,7 @@ def test_automatic_chunks_are_equal_where_a_divisor_fits(iterations, expected):
     """chunk_iterations=0 splits a run into equal chunks (one compiled program) when a divisor
     gives 20 to 80 of them: 1M PPO steps (488 iterations) in 61 chunks of 8, not 19 of 25 and a
     second program for the last 13. A prime count keeps 20 chunks, the last one shorter."""
-    from rlbench.run import auto_chunk
+    from rlbench.driver import auto_chunk
 
     n = auto_chunk(iterations)
     assert n == expected
@@ -157,12 +157,3 @@ def test_automatic_chunks_are_equal_where_a_divisor_fits(iterations, expected):
         assert iterations % n != 0 and -(-iterations // n) == 20
     else:
         assert iterations % n == 0 and (iterations < 20 or 20 <= iterations // n <= 80)
-
-
-def test_first_chunk_message_reads_this_process_only():
-    """After a resume the estimate comes from this process's first chunk, not the run's total
-    wall-clock (which holds the earlier processes' seconds) divided by one chunk."""
-    from rlbench.run import first_chunk_message
-
-    line = first_chunk_message(compile_s=46.2, chunk_s=30.0, chunk_iters=6, remaining=120)
-    assert "compiled in 46 s" in line and "remaining 120 iterations: 10.0 min" in line

@@ -1,5 +1,7 @@
-name: pointmass         # a tiny probe task (not from the study) for fast tests of the whole pipeline
-model: gymnasium        # ignored for this task
+# A tiny probe task (not from the study) for fast tests of the whole pipeline
+defaults:
+  - schema
+  - _self_
+
+name: pointmass
 episode_length: 50
-solver_iterations: 0
-ls_iterations: 0

@@ -1,9 +1,10 @@
 # @package _global_
-# The study's ppo_base preset on hopper: its hyperparameters exactly (configs/algo/ppo_base.yaml),
-# 5 trials, 1M environment steps per trial (= the study's 1000 episodes on HalfCheetah).
+# The study's base PPO on Hopper: returns-to-go minus the value baseline, full-batch epochs
+# (configs/algo/ppo_base.yaml), otherwise algo=ppo's study values; 5 trials of 1M steps.
 defaults:
   - override /algo: ppo_base
   - override /env: hopper
 
+preset: {name: paper_ppo_base_hopper, algos: [ppo_base]}
 seeds: 5
 total_steps: 1000000

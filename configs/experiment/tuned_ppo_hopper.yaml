@@ -1,20 +1,14 @@
 # @package _global_
-# Massively parallel PPO on hopper: thousands of environments per seed, short rollouts, a learned
-# std and observation normalisation (in the spirit of Brax's MJX PPO settings).
+# Massively parallel PPO on hopper: 2,048 environments per seed, 16-step rollouts, a learned std
+# and observation normalisation (in the spirit of Brax's MJX PPO settings).
 defaults:
   - override /algo: ppo
   - override /env: hopper
+  - override /solver: capped
 
+preset: {name: tuned_ppo_hopper, algos: [ppo]}
 seeds: 5
-# 456 iterations of 2,048 x 16 steps, what every GPU run of this preset trained for (the learning
-# rate anneals over them)
-total_steps: 14942208
-env:
-  # the constraint solver capped at 4 Newton and 8 line-search iterations, as in every GPU run of
-  # this preset (the model files leave MuJoCo's 100 and 50; README, "The constraint solver's
-  # limits": 3.1x to 4.7x faster per step on an H100)
-  solver_iterations: 4
-  ls_iterations: 8
+total_steps: 14942208  # 456 iterations of 2,048 x 16 steps; the learning rate anneals over them
 algo:
   num_envs: 2048
   rollout_steps: 16
@@ -32,5 +26,5 @@ algo:
   critic_hidden: [256, 256, 256]
   activation: silu
   anneal_lr: true
-  eval_every: 152
+  eval_every: 152  # three evaluations, the last at the end
   eval_episodes: 8

@@ -1,27 +1,18 @@
 # @package _global_
-# SAC on halfcheetah with 64 environments per seed and 64 updates per vectorised step: the study's
-# hyperparameters (configs/algo/sac.yaml: lr 3e-4, batch 256, buffer 1M, one update per
-# environment step) with the samples collected from parallel environments, as the study grid
-# runs them. The tuned preset since session 23 (before: the 128-environment Brax-like form, now
-# experiment=brax_sac_halfcheetah, which stayed below the public returns at 1M steps).
-# Measured on the GPU as the study grid's SAC HalfCheetah line (benchmarks/runs_gpu_study.txt,
-# paper_sac_halfcheetah_x64_4x8; H200, sharing it with three runs): 10,635 +- 463 at 832k steps,
-# above CleanRL's 9,635 +- 1,424 and SB3's 9,535 at 1M.
+# The study's SAC hyperparameters (algo=sac: lr 3e-4, batch 256, 1M buffer, one gradient update
+# per environment step) with the samples collected from 64 environments per seed and 64 updates
+# after each vectorised step: the form of the study's SAC that a GPU runs in minutes.
 defaults:
   - override /algo: sac
   - override /env: halfcheetah
+  - override /solver: capped
 
+preset: {name: tuned_sac_halfcheetah, algos: [sac]}
 seeds: 5
 total_steps: 1000000
-env:
-  # the constraint solver capped at 4 Newton and 8 line-search iterations, as in every GPU run of
-  # this configuration (the model files leave MuJoCo's 100 and 50; README, "The constraint
-  # solver's limits": 3.1x to 4.7x faster per step on an H100)
-  solver_iterations: 4
-  ls_iterations: 8
 algo:
   num_envs: 64
   updates_per_step: 64
-  warmup_steps: 6400
-  log_every: 6400
-  eval_every: 26
+  warmup_steps: 6400   # one logged iteration of uniform random actions (5,000 rounded up)
+  log_every: 6400      # one metrics row per 100 vectorised steps
+  eval_every: 26       # 6 evaluations over the 156 iterations, the last at the end

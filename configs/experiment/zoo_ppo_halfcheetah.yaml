@@ -1,6 +1,6 @@
 # @package _global_
 # PPO on halfcheetah with the RL Baselines3 Zoo's published HalfCheetah hyperparameters (its
-# hyperparams/ppo.yml; the issue's "SB3 zoo PPO HalfCheetah 5819" at 1M steps): one environment,
+# hyperparams/ppo.yml, which report 5,819 at 1M steps): one environment,
 # 512-step rollouts, 20 epochs of minibatches of 64, lr 2.0633e-5 (constant), gamma 0.98, GAE
 # lambda 0.92, clip 0.1, value coefficient 0.58096, entropy 0.000401762, gradient norm 0.8, a
 # learned state-independent log-std starting at -2 (std 0.135), 256-256 ReLU networks, and
@@ -10,6 +10,7 @@ defaults:
   - override /algo: ppo
   - override /env: halfcheetah
 
+preset: {name: zoo_ppo_halfcheetah, algos: [ppo]}
 seeds: 5
 total_steps: 999936  # 1,953 iterations of 512 steps
 algo:

@@ -1,7 +1,8 @@
 """PPO, both of the study's variants, as pure functions of one state record.
 
-``make_train(cfg, env)(key) -> (state, metrics)`` runs a whole training of one seed; seeds are
-added from outside with ``jax.vmap`` (see ``rlbench.parallel``). ``env`` is a ``TrainEnv``.
+``rlbench.training.make_train(ppo, cfg, env)(key) -> (state, metrics)`` runs a whole training of
+one seed; seeds are added from outside with ``jax.vmap`` (see ``rlbench.parallel``). ``env`` is
+a ``TrainEnv``.
 """
 
 from __future__ import annotations
@@ -51,6 +52,11 @@ class Transition(NamedTuple):
     final_obs: jax.Array
     done_return: jax.Array
     done_length: jax.Array
+
+    @property
+    def done(self) -> jax.Array:
+        """[T, E]: the episode ended at this step (termination or time limit)."""
+        return jnp.maximum(self.terminated, self.truncated)
 
 
 def networks(cfg: PPOConfig, action_size: int) -> tuple[GaussianPolicy, ValueNet]:
@@ -254,11 +260,8 @@ def update(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration=None) -> tu
     if cfg.normalize_obs:
         new_state = new_state.replace(obs_stats=update_stats(state.obs_stats, batch["obs"]))
 
-    done = jnp.maximum(traj.terminated, traj.truncated)
-    ep = episode_stats(done, traj.done_return, traj.done_length)
-    finite = jnp.all(
-        jnp.array([jnp.all(jnp.isfinite(x)) for x in jax.tree.leaves(new_state.params)])
-    ) & jnp.all(jnp.array([jnp.isfinite(v) for v in diag.values()]))
+    ep = episode_stats(traj.done, traj.done_return, traj.done_length)
+    finite = training.all_finite(new_state.params) & training.all_finite(diag)
     opt_count = cfg.num_epochs * cfg.num_minibatches * (state.env_steps // cfg.batch_size)
     new_state = new_state.replace(
         env_steps=state.env_steps + cfg.batch_size,
@@ -290,16 +293,10 @@ def act_policy(cfg: PPOConfig, action_size: int, policy: dict, obs: jax.Array):
     return jnp.clip(mean, -1.0, 1.0)
 
 
-def act_deterministic(cfg: PPOConfig, action_size: int, state: PPOState, obs: jax.Array):
-    """The policy's mean action, clipped to the bounds: obs [N, D] -> [N, A]."""
-    return act_policy(cfg, action_size, policy_of(state), obs)
-
-
-def make_chunk(cfg: PPOConfig, env: TrainEnv, num: int):
-    """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations from ``start``."""
-    return training.make_chunk(update, act_deterministic, cfg, env, num)
-
-
-def make_train(cfg: PPOConfig, env: TrainEnv):
-    """train(key) -> (final state, metrics with leaves [num_iterations])."""
-    return training.make_train(init, update, act_deterministic, cfg, env)
+def memory_bytes(cfg: PPOConfig, env: TrainEnv) -> int:
+    """Device bytes one seed needs: its state (parameters, Adam moments, environments) and, three
+    times over, one rollout (the trajectory, the flat batch, an epoch's shuffled copy), from
+    ``jax.eval_shape`` of ``init`` and ``rollout``."""
+    state = jax.eval_shape(partial(init, cfg, env), jax.random.PRNGKey(0))
+    _, traj = jax.eval_shape(partial(rollout, cfg, env), state)
+    return training.tree_bytes(state) + 3 * training.tree_bytes(traj)

@@ -16,7 +16,7 @@ import optax
 from flax import struct
 
 from rlbench import ops, training
-from rlbench.buffer import ReplayBuffer, bytes_per_seed, init_buffer, insert, sample
+from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample
 from rlbench.config import SACConfig
 from rlbench.envs import TimeStep, TrainEnv
 from rlbench.networks import TanhGaussianActor, TwinQ
@@ -24,8 +24,8 @@ from rlbench.training import episode_stats
 
 
 @struct.dataclass
-class SACState:
-    """Everything one seed's SAC carries between steps."""
+class SACLearner:
+    """What the gradient updates change: parameters, targets, optimiser states, temperature."""
 
     actor_params: dict
     critic_params: dict
@@ -34,6 +34,14 @@ class SACState:
     actor_opt: optax.OptState
     critic_opt: optax.OptState
     alpha_opt: optax.OptState
+
+
+@struct.dataclass
+class SACState:
+    """Everything one seed's SAC carries between steps: the learner beside the replay buffer, the
+    environments, the seed's key (which acting and learning draw from in turn) and counters."""
+
+    learner: SACLearner
     buffer: ReplayBuffer
     env_state: TimeStep  # leaves [num_envs, ...]
     key: jax.Array
@@ -49,9 +57,9 @@ def networks(cfg: SACConfig, action_size: int) -> tuple[TanhGaussianActor, TwinQ
     )
 
 
-def optimizer(cfg: SACConfig, learning_rate: float = 0.0) -> optax.GradientTransformation:
-    """Adam at ``learning_rate`` (0: the config's), after global-norm clipping if enabled."""
-    adam = optax.adam(learning_rate or cfg.learning_rate)
+def optimizer(cfg: SACConfig, learning_rate: float | None = None) -> optax.GradientTransformation:
+    """Adam at ``learning_rate`` (None: the config's), after global-norm clipping if enabled."""
+    adam = optax.adam(cfg.learning_rate if learning_rate is None else learning_rate)
     if cfg.max_grad_norm > 0:
         return optax.chain(optax.clip_by_global_norm(cfg.max_grad_norm), adam)
     return adam
@@ -63,7 +71,7 @@ def temperature_optimizer(cfg: SACConfig) -> optax.GradientTransformation:
 
 
 def target_entropy(cfg: SACConfig, action_size: int) -> float:
-    return cfg.target_entropy if cfg.target_entropy != 0 else -float(action_size)
+    return -float(action_size) if cfg.target_entropy is None else cfg.target_entropy
 
 
 def policy_distribution(mean: jax.Array, log_std: jax.Array):
@@ -81,6 +89,7 @@ def sample_action(actor, params, obs: jax.Array, key: jax.Array) -> tuple[jax.Ar
 
 
 def transition_row(ts: TimeStep, nxt: TimeStep, action: jax.Array, reward: jax.Array) -> dict:
+    """One vectorised step as the buffer stores it: leaves [num_envs, ...]."""
     return {
         "obs": ts.obs,
         "action": action,
@@ -112,7 +121,7 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
     )
     log_alpha = jnp.log(jnp.float32(cfg.init_alpha))
     tx = optimizer(cfg)
-    return SACState(
+    learner = SACLearner(
         actor_params=actor_params,
         critic_params=critic_params,
         target_critic_params=critic_params,
@@ -120,6 +129,9 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
         actor_opt=tx.init(actor_params),
         critic_opt=tx.init(critic_params),
         alpha_opt=temperature_optimizer(cfg).init(log_alpha),
+    )
+    return SACState(
+        learner=learner,
         buffer=init_buffer(cfg.capacity_rows, example),
         env_state=env_state,
         key=key,
@@ -129,17 +141,19 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
     )
 
 
-def critic_loss(cfg, action_size, critic_params, state: SACState, batch: dict, key) -> tuple:
+def critic_loss(cfg, action_size, critic_params, learner: SACLearner, batch: dict, key) -> tuple:
+    """Both critics' squared TD error against the soft target (target critics, the actor's next
+    action and its entropy bonus); batch leaves [B, ...]. -> (loss [], mean Q [])."""
     actor, critic = networks(cfg, action_size)
-    next_action, next_log_prob = sample_action(actor, state.actor_params, batch["next_obs"], key)
-    next_q = critic.apply(state.target_critic_params, batch["next_obs"], next_action)
+    next_action, next_log_prob = sample_action(actor, learner.actor_params, batch["next_obs"], key)
+    next_q = critic.apply(learner.target_critic_params, batch["next_obs"], next_action)
     target = ops.sac_critic_target(
         batch["reward"],
         batch["terminated"],
         next_q[0],
         next_q[1],
         next_log_prob,
-        jnp.exp(state.log_alpha),
+        jnp.exp(learner.log_alpha),
         cfg.gamma,
     )
     q = critic.apply(critic_params, batch["obs"], batch["action"])
@@ -147,11 +161,13 @@ def critic_loss(cfg, action_size, critic_params, state: SACState, batch: dict, k
     return loss, q.mean()
 
 
-def actor_loss(cfg, action_size, actor_params, state: SACState, obs: jax.Array, key) -> tuple:
+def actor_loss(cfg, action_size, actor_params, learner: SACLearner, obs: jax.Array, key) -> tuple:
+    """E[alpha log pi(a|s) - min_i Q_i(s, a)] with a reparameterised; obs [B, D].
+    -> (loss [], log pi [B])."""
     actor, critic = networks(cfg, action_size)
     action, log_prob = sample_action(actor, actor_params, obs, key)
-    q = critic.apply(state.critic_params, obs, action)
-    alpha = jnp.exp(state.log_alpha)
+    q = critic.apply(learner.critic_params, obs, action)
+    alpha = jnp.exp(learner.log_alpha)
     return jnp.mean(alpha * log_prob - jnp.min(q, axis=0)), log_prob
 
 
@@ -160,49 +176,59 @@ def alpha_loss(log_alpha: jax.Array, log_prob: jax.Array, target: float) -> jax.
     return jnp.mean(-jnp.exp(log_alpha) * jax.lax.stop_gradient(log_prob + target))
 
 
-def gradient_update(cfg: SACConfig, action_size: int, state: SACState, _=None):
-    """One SAC update on a fresh minibatch: critics, actor, temperature, targets."""
-    tx = optimizer(cfg)
-    key, sample_key, critic_key, actor_key = jax.random.split(state.key, 4)
-    batch = sample(state.buffer, sample_key, cfg.batch_size)
-
-    (c_loss, q_mean), c_grads = jax.value_and_grad(
+def critic_step(cfg: SACConfig, action_size: int, learner: SACLearner, batch: dict, key):
+    """One Adam step of both critics. -> (learner, {critic_loss, q_mean})."""
+    (loss, q_mean), grads = jax.value_and_grad(
         partial(critic_loss, cfg, action_size), has_aux=True
-    )(state.critic_params, state, batch, critic_key)
-    c_updates, critic_opt = tx.update(c_grads, state.critic_opt, state.critic_params)
-    critic_params = optax.apply_updates(state.critic_params, c_updates)
-    state = state.replace(critic_params=critic_params, critic_opt=critic_opt)
-
-    (a_loss, log_prob), a_grads = jax.value_and_grad(
-        partial(actor_loss, cfg, action_size), has_aux=True
-    )(state.actor_params, state, batch["obs"], actor_key)
-    a_updates, actor_opt = tx.update(a_grads, state.actor_opt, state.actor_params)
-    actor_params = optax.apply_updates(state.actor_params, a_updates)
-
-    log_alpha, alpha_opt = state.log_alpha, state.alpha_opt
-    t_loss = alpha_loss(log_alpha, log_prob, target_entropy(cfg, action_size))
-    if cfg.autotune_alpha:
-        t_grad = jax.grad(alpha_loss)(log_alpha, log_prob, target_entropy(cfg, action_size))
-        t_updates, alpha_opt = temperature_optimizer(cfg).update(t_grad, alpha_opt, log_alpha)
-        log_alpha = optax.apply_updates(log_alpha, t_updates)
-
-    state = state.replace(
-        actor_params=actor_params,
-        actor_opt=actor_opt,
-        log_alpha=log_alpha,
-        alpha_opt=alpha_opt,
-        target_critic_params=ops.soft_update(state.target_critic_params, critic_params, cfg.tau),
-        key=key,
-    )
-    metrics = {
-        "critic_loss": c_loss,
-        "actor_loss": a_loss,
-        "alpha_loss": t_loss,
-        "alpha": jnp.exp(log_alpha),
-        "entropy": -log_prob.mean(),
+    )(learner.critic_params, learner, batch, key)
+    updates, opt = optimizer(cfg).update(grads, learner.critic_opt, learner.critic_params)
+    params = optax.apply_updates(learner.critic_params, updates)
+    return learner.replace(critic_params=params, critic_opt=opt), {
+        "critic_loss": loss,
         "q_mean": q_mean,
     }
-    return state, metrics
+
+
+def actor_step(cfg: SACConfig, action_size: int, learner: SACLearner, obs: jax.Array, key):
+    """One Adam step of the actor against the (already updated) critics.
+    -> (learner, log pi of the batch [B] for the temperature, {actor_loss})."""
+    (loss, log_prob), grads = jax.value_and_grad(
+        partial(actor_loss, cfg, action_size), has_aux=True
+    )(learner.actor_params, learner, obs, key)
+    updates, opt = optimizer(cfg).update(grads, learner.actor_opt, learner.actor_params)
+    params = optax.apply_updates(learner.actor_params, updates)
+    return learner.replace(actor_params=params, actor_opt=opt), log_prob, {"actor_loss": loss}
+
+
+def temperature_step(cfg: SACConfig, action_size: int, learner: SACLearner, log_prob: jax.Array):
+    """One Adam step of log alpha toward the target entropy (none unless autotune_alpha).
+    -> (learner, {alpha_loss, alpha, entropy})."""
+    target = target_entropy(cfg, action_size)
+    log_alpha, opt = learner.log_alpha, learner.alpha_opt
+    loss = alpha_loss(log_alpha, log_prob, target)
+    if cfg.autotune_alpha:
+        grad = jax.grad(alpha_loss)(log_alpha, log_prob, target)
+        updates, opt = temperature_optimizer(cfg).update(grad, opt, log_alpha)
+        log_alpha = optax.apply_updates(log_alpha, updates)
+    metrics = {"alpha_loss": loss, "alpha": jnp.exp(log_alpha), "entropy": -log_prob.mean()}
+    return learner.replace(log_alpha=log_alpha, alpha_opt=opt), metrics
+
+
+def gradient_update(cfg: SACConfig, action_size: int, buffer: ReplayBuffer, carry, _=None):
+    """One SAC update on a fresh minibatch of ``buffer``: critics, actor, temperature, targets.
+    carry = (learner, key) -> ((learner, key), metrics of scalars)."""
+    learner, key = carry
+    key, sample_key, critic_key, actor_key = jax.random.split(key, 4)
+    batch = sample(buffer, sample_key, cfg.batch_size)
+    learner, c_m = critic_step(cfg, action_size, learner, batch, critic_key)
+    learner, log_prob, a_m = actor_step(cfg, action_size, learner, batch["obs"], actor_key)
+    learner, t_m = temperature_step(cfg, action_size, learner, log_prob)
+    learner = learner.replace(
+        target_critic_params=ops.soft_update(
+            learner.target_critic_params, learner.critic_params, cfg.tau
+        )
+    )
+    return (learner, key), {**c_m, **a_m, **t_m}
 
 
 def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions):
@@ -218,7 +244,7 @@ def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions):
         return jax.random.uniform(act_key, (cfg.num_envs, env.action_size), minval=-1, maxval=1)
 
     def policy():
-        return sample_action(actor, state.actor_params, ts.obs, act_key)[0]
+        return sample_action(actor, state.learner.actor_params, ts.obs, act_key)[0]
 
     if isinstance(random_actions, bool):
         action = uniform() if random_actions else policy()
@@ -232,54 +258,34 @@ def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions):
     return state, (nxt.done, nxt.done_return, nxt.done_length)
 
 
-# what gradient_update changes; the rest of the state (buffer, environments, counters) it only reads
-LEARNER_FIELDS = (
-    "actor_params",
-    "critic_params",
-    "target_critic_params",
-    "log_alpha",
-    "actor_opt",
-    "critic_opt",
-    "alpha_opt",
-    "key",
-)
-
-
-def keep_learner_if(learning: jax.Array, new: SACState, old: SACState) -> SACState:
-    """``old`` with the learner's fields of ``new`` where ``learning`` ([] bool), its own elsewhere.
-    Only those fields are selected: the replay buffer never passes through the select."""
-    return old.replace(
-        **{
-            f: jax.tree.map(
-                lambda n, o: jnp.where(learning, n, o), getattr(new, f), getattr(old, f)
-            )
-            for f in LEARNER_FIELDS
-        }
-    )
+def keep_if(learning: jax.Array, new, old):
+    """``new`` where ``learning`` ([] bool), else ``old``, leaf by leaf (same trees)."""
+    return jax.tree.map(lambda n, o: jnp.where(learning, n, o), new, old)
 
 
 def _iteration(cfg: SACConfig, env: TrainEnv, learning: jax.Array, state: SACState):
     """One logged iteration, warm-up or learning as ``learning`` ([] bool) says. One program
-    serves both: the warm-up's updates are computed and discarded (``keep_learner_if``), which
-    costs warmup_steps x updates_per_step / num_envs updates per seed (0.5% to 0.7% of the study
+    serves both: the warm-up's updates are computed and discarded (``keep_if`` on the learner
+    and its key; the replay buffer never passes through the select), which costs
+    warmup_steps x updates_per_step / num_envs updates per seed (0.5% to 0.7% of the study
     presets' 1M) and saves the second copy of the MJX step a ``lax.cond`` between two iteration
     bodies compiled. A per-step ``lax.cond`` around the updates instead made XLA copy the 1M-row
-    buffer every step on the CPU (NOTES entry 9)."""
+    buffer every step on the CPU (docs/performance.md)."""
 
     def vec_step(state, _):
         state, ended = env_step(cfg, env, state, random_actions=~learning)
         new, m = jax.lax.scan(
-            partial(gradient_update, cfg, env.action_size),
-            state,
+            partial(gradient_update, cfg, env.action_size, state.buffer),
+            (state.learner, state.key),
             None,
             length=cfg.updates_per_step,
         )
-        state = keep_learner_if(learning, new, state)
+        learner, key = keep_if(learning, new, (state.learner, state.key))
+        state = state.replace(learner=learner, key=key)
         # the warm-up logs no losses, and the temperature it starts from
+        alpha = jnp.exp(learner.log_alpha)
         m = {
-            k: jnp.where(
-                learning, jnp.mean(v), jnp.exp(state.log_alpha) if k == "alpha" else jnp.nan
-            )
+            k: jnp.where(learning, jnp.mean(v), alpha if k == "alpha" else jnp.nan)
             for k, v in m.items()
         }
         return state, (ended, m)
@@ -297,14 +303,8 @@ def update(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> tuple[S
     learning = jnp.asarray(iteration) >= cfg.warmup_iterations
     state, done, ret, length, learn_m = _iteration(cfg, env, learning, state)
     ep = episode_stats(done, ret, length)
-    finite = jnp.all(
-        jnp.array(
-            [
-                jnp.all(jnp.isfinite(x))
-                for x in jax.tree.leaves((state.actor_params, state.critic_params))
-            ]
-        )
-    ) & jnp.isfinite(state.log_alpha)
+    learner = state.learner
+    finite = training.all_finite((learner.actor_params, learner.critic_params, learner.log_alpha))
     state = state.replace(
         episodes=state.episodes + ep["episodes_in_iter"].astype(jnp.int32),
         diverged=state.diverged | ~finite,
@@ -322,7 +322,7 @@ def update(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> tuple[S
 
 def policy_of(state: SACState) -> dict:
     """What acting needs and nothing more (the run's small ``policy.msgpack``; no buffer)."""
-    return {"actor": state.actor_params}
+    return {"actor": state.learner.actor_params}
 
 
 def act_policy(cfg: SACConfig, action_size: int, policy: dict, obs: jax.Array):
@@ -332,36 +332,9 @@ def act_policy(cfg: SACConfig, action_size: int, policy: dict, obs: jax.Array):
     return jnp.tanh(mean)
 
 
-def act_deterministic(cfg: SACConfig, action_size: int, state: SACState, obs: jax.Array):
-    """tanh of the policy mean: obs [N, D] -> [N, A]."""
-    return act_policy(cfg, action_size, policy_of(state), obs)
-
-
-def make_chunk(cfg: SACConfig, env: TrainEnv, num: int):
-    """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations from ``start``."""
-    return training.make_chunk(update, act_deterministic, cfg, env, num)
-
-
-def make_train(cfg: SACConfig, env: TrainEnv):
-    """train(key) -> (final state, metrics with leaves [num_iterations])."""
-    return training.make_train(init, update, act_deterministic, cfg, env)
-
-
-def memory_bytes(cfg: SACConfig, env: TrainEnv, seeds: int) -> int:
-    """Estimated device bytes: replay buffers plus networks, targets and Adam moments, all seeds."""
-    obs, act = env.observation_size, env.action_size
-    row = {
-        "obs": jnp.zeros((cfg.num_envs, obs)),
-        "action": jnp.zeros((cfg.num_envs, act)),
-        "reward": jnp.zeros((cfg.num_envs,)),
-        "next_obs": jnp.zeros((cfg.num_envs, obs)),
-        "terminated": jnp.zeros((cfg.num_envs,)),
-    }
-
-    def mlp_params(sizes):
-        return sum((a + 1) * b for a, b in zip(sizes[:-1], sizes[1:], strict=True))
-
-    actor = mlp_params([obs, *cfg.actor_hidden, 2 * act])
-    critic = 2 * mlp_params([obs + act, *cfg.critic_hidden, 1])
-    params = 3 * actor + 4 * critic  # actor + 2 Adam moments; critic, target, 2 moments
-    return seeds * (bytes_per_seed(cfg.capacity_rows, row) + 4 * params)
+def memory_bytes(cfg: SACConfig, env: TrainEnv) -> int:
+    """Device bytes one seed needs: its whole state (replay buffer, networks, targets, Adam
+    moments, environments) from ``jax.eval_shape`` of ``init``, plus a minibatch's activations."""
+    state = jax.eval_shape(partial(init, cfg, env), jax.random.PRNGKey(0))
+    widths = max((*cfg.actor_hidden, *cfg.critic_hidden))
+    return training.tree_bytes(state) + 8 * cfg.batch_size * widths * 4

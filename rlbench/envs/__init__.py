@@ -1,21 +1,31 @@
-"""Environments: Gymnasium-v4 Hopper and HalfCheetah on MJX, and Brax's ports for comparison."""
+"""Environments: Gymnasium-v4 Hopper and HalfCheetah on MJX, and Brax's ports for comparison.
+
+The names below are plain data, so that checking a configuration imports neither JAX nor MuJoCo;
+the environment classes are imported when first used.
+"""
 
 from __future__ import annotations
-
-from rlbench.envs.locomotion import (
-    HALFCHEETAH_V4,
-    HOPPER_V4,
-    INFO_KEYS,
-    BraxModelEnv,
-    MjxLocomotion,
-)
-from rlbench.envs.wrappers import TimeStep, TrainEnv
 
 STUDY_ENVS = ("hopper", "halfcheetah")
 ENV_NAMES = (*STUDY_ENVS, "pointmass")  # pointmass: a tiny probe task for fast tests
 MODELS = ("gymnasium", "brax")
 GYMNASIUM_IDS = {"hopper": "Hopper-v4", "halfcheetah": "HalfCheetah-v4"}
-_SPECS = {"hopper": HOPPER_V4, "halfcheetah": HALFCHEETAH_V4}
+
+_LAZY = {
+    "TimeStep": "rlbench.envs.wrappers",
+    "TrainEnv": "rlbench.envs.wrappers",
+    "INFO_KEYS": "rlbench.envs.locomotion",
+    "MjxLocomotion": "rlbench.envs.locomotion",
+    "BraxModelEnv": "rlbench.envs.locomotion",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'rlbench.envs' has no attribute {name!r}")
 
 
 def make(
@@ -33,14 +43,18 @@ def make(
         from rlbench.envs.probe import PointMass
 
         return PointMass()
+    from rlbench.envs import locomotion
+
     if model == "brax":
-        return BraxModelEnv(name)
-    return MjxLocomotion(_SPECS[name], solver_iterations, ls_iterations)
+        return locomotion.BraxModelEnv(name)
+    return locomotion.MjxLocomotion(locomotion.SPECS[name], solver_iterations, ls_iterations)
 
 
-def from_config(env_cfg) -> TrainEnv:
-    """An ``EnvConfig`` -> its training environment: the model, its solver settings (0 keeps the
-    model file's) and the time limit."""
+def from_config(env_cfg):
+    """An ``EnvConfig`` -> its training environment (``TrainEnv``): the model, its solver settings
+    (0 keeps the model file's) and the time limit."""
+    from rlbench.envs.wrappers import TrainEnv
+
     return TrainEnv(
         make(
             env_cfg.name,

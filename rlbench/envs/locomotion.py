@@ -83,6 +83,8 @@ HALFCHEETAH_V4 = LocomotionSpec(
     terminate_when_unhealthy=False,
 )
 
+SPECS = {"hopper": HOPPER_V4, "halfcheetah": HALFCHEETAH_V4}
+
 
 class MjxLocomotion(Env):
     """One Gymnasium-v4 locomotion task on MJX.
