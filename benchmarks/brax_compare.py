@@ -186,7 +186,7 @@ def chunk_length(iterations: int, chunks: int) -> int:
 def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dict:
     import jax
 
-    from rlbench import envs
+    from rlbench import envs, training
     from rlbench.algos import module_for
     from rlbench.parallel import over_seeds, seed_keys
     from rlbench.results import final_returns
@@ -194,9 +194,9 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
     run_cfg, cfg = compose([*overrides, "seeds=1", f"total_steps={steps}"])
     env = envs.from_config(run_cfg.env)
     if algo == "sac":
-        from rlbench.algos.sac import target_entropy
+        from rlbench.algos.sac_learner import target_entropy
 
-        aimed = target_entropy(cfg, env.action_size)  # 0 in the config means -action_size
+        aimed = target_entropy(cfg, env.action_size)  # null in the config means -action_size
         if aimed != -0.5 * env.action_size:
             raise SystemExit(
                 f"algo.target_entropy={cfg.target_entropy} (an entropy target of {aimed}): Brax's"
@@ -208,7 +208,7 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
     per_chunk = chunk_length(iters, chunks)
     t0 = time.perf_counter()
     state = jax.jit(over_seeds(lambda k: mod.init(cfg, env, k)))(seed_keys(0, 1))
-    fn = jax.jit(over_seeds(mod.make_chunk(cfg, env, per_chunk)), donate_argnums=0)
+    fn = jax.jit(over_seeds(training.make_chunk(mod, cfg, env, per_chunk)), donate_argnums=0)
     chunk_times, metrics, done = [], [], 0
     while done + per_chunk <= iters:
         t = time.perf_counter()

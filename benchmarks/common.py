@@ -2,32 +2,13 @@
 
 from __future__ import annotations
 
-import os
-import platform
 import threading
-from datetime import UTC, datetime
 
 
 def environment_record(argv) -> dict:
-    import jax
+    from rlbench.provenance import environment_record as record
 
-    from rlbench.run import _git_revision, _versions
-
-    d = jax.devices()[0]
-    return {
-        "device": d.device_kind,
-        "platform": d.platform,
-        "device_count": jax.device_count(),
-        "jax_version": jax.__version__,
-        "versions": _versions(),
-        "host": platform.node(),
-        "cpu_count": os.cpu_count(),
-        "matmul_precision": str(jax.config.jax_default_matmul_precision),
-        "xla_flags": os.environ.get("XLA_FLAGS", ""),
-        "date": datetime.now(UTC).isoformat(timespec="seconds"),
-        "git_revision": _git_revision(),
-        "command": " ".join(["python", *argv]),
-    }
+    return record(argv)
 
 
 def markdown_table(rows: list[dict], columns: list[str], missing: str = "None") -> str:
@@ -50,18 +31,10 @@ _HYDRA = threading.Lock()  # hydra's global state is not thread-safe
 
 def compose(overrides: list[str]):
     """(RunConfig, algorithm config) exactly as ``python -m rlbench.run <overrides>`` builds them."""
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_dir
-    from omegaconf import OmegaConf
+    from rlbench import cli
 
-    from rlbench.run import CONFIG_DIR, build_configs
-
-    with _HYDRA, initialize_config_dir(config_dir=CONFIG_DIR, version_base=None):
-        cfg = hydra_compose(config_name="config", overrides=list(overrides))
-    d = OmegaConf.to_container(cfg, resolve=True)
-    for k in ("resume", "matmul_precision"):
-        d.pop(k, None)
-    return build_configs(d)
+    with _HYDRA:
+        return cli.build(list(overrides))[:2]
 
 
 def add_overrides_argument(parser) -> None:

@@ -97,10 +97,10 @@ def _sac_env_step(p: SacProbe, state, acc):
 
 def _sac_acting(p: SacProbe, state, acc):
     """The policy's tanh-Gaussian sample and log-probability for the [E, obs] observations."""
-    from rlbench.algos import sac
+    from rlbench.algos import sac_learner
 
     state, k = _keyed(state)
-    a, lp = sac.sample_action(p.actor, state.actor_params, state.env_state.obs, k)
+    a, lp = sac_learner.sample_action(p.actor, state.learner.actor_params, state.env_state.obs, k)
     return state, acc + a.sum() + lp.sum()
 
 
@@ -126,20 +126,12 @@ def _sac_buffer_sample(p: SacProbe, state, acc):
 
 
 def _sac_critic_update(p: SacProbe, state, acc):
-    """One Adam step of the twin critics on the fixed minibatch."""
-    import jax
-    import optax
-
-    from rlbench.algos import sac
+    """One Adam step of the twin critics on the fixed minibatch (the algorithm's critic_step)."""
+    from rlbench.algos import sac_learner
 
     state, k = _keyed(state)
-    loss_fn = partial(sac.critic_loss, p.cfg, p.a_size)
-    (loss, _), grads = jax.value_and_grad(loss_fn, has_aux=True)(
-        state.critic_params, state, _batch_of(p, state), k
-    )
-    updates, opt = p.tx.update(grads, state.critic_opt, state.critic_params)
-    params = optax.apply_updates(state.critic_params, updates)
-    return state.replace(critic_params=params, critic_opt=opt), acc + loss
+    learner, m = sac_learner.critic_step(p.cfg, p.a_size, state.learner, _batch_of(p, state), k)
+    return state.replace(learner=learner), acc + m["critic_loss"]
 
 
 def _single_q_loss(p: SacProbe, state, params, batch, key):
@@ -147,13 +139,15 @@ def _single_q_loss(p: SacProbe, state, params, batch, key):
     import jax
     import jax.numpy as jnp
 
-    from rlbench.algos import sac
+    from rlbench.algos import sac_learner
 
-    cfg = p.cfg
-    next_a, next_lp = sac.sample_action(p.actor, state.actor_params, batch["next_obs"], key)
+    cfg, learner = p.cfg, state.learner
+    next_a, next_lp = sac_learner.sample_action(
+        p.actor, learner.actor_params, batch["next_obs"], key
+    )
     nq = p.single.apply(params["target"], batch["next_obs"], next_a)[0]
     target = batch["reward"] + cfg.gamma * (1 - batch["terminated"]) * (
-        nq - jnp.exp(state.log_alpha) * next_lp
+        nq - jnp.exp(learner.log_alpha) * next_lp
     )
     q = p.single.apply(params["online"], batch["obs"], batch["action"])[0]
     return jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)))
@@ -181,83 +175,81 @@ def _no_entropy_actor_loss(p: SacProbe, params, state, obs, key):
     import jax.numpy as jnp
 
     mean, _ = p.actor.apply(params, obs)
-    q = p.critic.apply(state.critic_params, obs, jnp.tanh(mean))
+    q = p.critic.apply(state.learner.critic_params, obs, jnp.tanh(mean))
     return -jnp.min(q, axis=0).mean(), jnp.zeros(obs.shape[0])
 
 
 def _sac_actor_update(p: SacProbe, state, acc, entropy=True):
-    """One Adam step of the actor on the fixed minibatch's observations (``entropy=False``: the
-    no-entropy ablation)."""
+    """One Adam step of the actor on the fixed minibatch's observations (the algorithm's
+    actor_step; ``entropy=False``: the no-entropy ablation)."""
     import jax
     import optax
 
-    from rlbench.algos import sac
+    from rlbench.algos import sac_learner
 
     state, k = _keyed(state)
     obs = _batch_of(p, state)["obs"]
+    learner = state.learner
     if entropy:
-        loss_fn = partial(sac.actor_loss, p.cfg, p.a_size)
-    else:
-        loss_fn = partial(_no_entropy_actor_loss, p)
-    (loss, _), grads = jax.value_and_grad(loss_fn, has_aux=True)(state.actor_params, state, obs, k)
-    updates, opt = p.tx.update(grads, state.actor_opt, state.actor_params)
-    params = optax.apply_updates(state.actor_params, updates)
-    return state.replace(actor_params=params, actor_opt=opt), acc + loss
+        learner, _, m = sac_learner.actor_step(p.cfg, p.a_size, learner, obs, k)
+        return state.replace(learner=learner), acc + m["actor_loss"]
+    loss_fn = partial(_no_entropy_actor_loss, p)
+    (loss, _), grads = jax.value_and_grad(loss_fn, has_aux=True)(
+        learner.actor_params, state, obs, k
+    )
+    updates, opt = p.tx.update(grads, learner.actor_opt, learner.actor_params)
+    params = optax.apply_updates(learner.actor_params, updates)
+    return state.replace(learner=learner.replace(actor_params=params, actor_opt=opt)), acc + loss
 
 
 def _sac_temperature_update(p: SacProbe, state, acc):
-    """One Adam step of log alpha toward the target entropy, with a [B] stand-in for log pi."""
-    import jax
-    import optax
-
-    from rlbench.algos import sac
+    """One Adam step of log alpha toward the target entropy (the algorithm's temperature_step),
+    with a [B] stand-in for log pi."""
+    from rlbench.algos import sac_learner
 
     lp = _batch_of(p, state)["reward"] + acc * 0
-    target = sac.target_entropy(p.cfg, p.a_size)
-    g = jax.grad(sac.alpha_loss)(state.log_alpha, lp, target)
-    updates, opt = sac.temperature_optimizer(p.cfg).update(g, state.alpha_opt, state.log_alpha)
-    la = optax.apply_updates(state.log_alpha, updates)
-    return state.replace(log_alpha=la, alpha_opt=opt), acc + la
+    learner, m = sac_learner.temperature_step(p.cfg, p.a_size, state.learner, lp)
+    return state.replace(learner=learner), acc + m["alpha"]
 
 
 def _sac_target_update(p: SacProbe, state, acc):
     """One Polyak update of the target critics."""
     from rlbench import ops
 
-    t = ops.soft_update(state.target_critic_params, state.critic_params, p.cfg.tau)
-    return state.replace(target_critic_params=t), acc + _acc(t) * 0 + 1.0
+    learner = state.learner
+    t = ops.soft_update(learner.target_critic_params, learner.critic_params, p.cfg.tau)
+    return state.replace(learner=learner.replace(target_critic_params=t)), acc + _acc(t) * 0 + 1.0
 
 
 def _sac_gradient_update(p: SacProbe, state, acc):
     """The algorithm's whole update: sample, critic, actor, temperature, target."""
     from rlbench.algos import sac
 
-    state, m = sac.gradient_update(p.cfg, p.a_size, state)
-    return state, acc + m["critic_loss"]
+    (learner, key), m = sac.gradient_update(
+        p.cfg, p.a_size, state.buffer, (state.learner, state.key)
+    )
+    return state.replace(learner=learner, key=key), acc + m["critic_loss"]
 
 
 def _sac_whole_step(p: SacProbe, state, acc):
     """What one vectorised environment step of training costs: the step, then its
     updates_per_step gradient updates."""
-    import jax
-
     from rlbench.algos import sac
 
     state, _ = sac.env_step(p.cfg, p.env, state, random_actions=False)
-    update = partial(sac.gradient_update, p.cfg, p.a_size)
-    state, m = jax.lax.scan(update, state, None, length=p.cfg.updates_per_step)
-    return state, acc + m["critic_loss"].sum()
+    (learner, key), m = sac.updates(p.cfg, p.a_size, state)
+    return state.replace(learner=learner, key=key), acc + m["critic_loss"].sum()
 
 
 def sac_phases(cfg, env) -> tuple[dict, object]:
     """(name -> (one-seed step (state, acc) -> (state, acc), calls of it per vectorised env step),
     the ablation's one-Q critic module)."""
-    from rlbench.algos import sac
+    from rlbench.algos import sac_learner
     from rlbench.networks import TwinQ
 
-    actor, critic = sac.networks(cfg, env.action_size)
+    actor, critic = sac_learner.networks(cfg, env.action_size)
     single = TwinQ(cfg.critic_hidden, cfg.activation, num=1)
-    p = SacProbe(cfg, env, actor, critic, single, sac.optimizer(cfg))
+    p = SacProbe(cfg, env, actor, critic, single, sac_learner.optimizer(cfg))
     U = cfg.updates_per_step
     phases = {
         "env step": (_sac_env_step, 1),
@@ -382,7 +374,9 @@ def build_programs(label: str, seeds: int, reps: dict, extra: list[str] = ()):
         def single_init(k):
             online = single.init(k, jnp.zeros(env.observation_size), jnp.zeros(env.action_size))
             params = {"online": online, "target": online}
-            return params, mod.optimizer(cfg).init(params)
+            from rlbench.algos.sac_learner import optimizer
+
+            return params, optimizer(cfg).init(params)
 
         sp, so = jax.jit(over_seeds(single_init))(keys)
         inputs = {name: state0 for name in phases}

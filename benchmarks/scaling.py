@@ -35,7 +35,7 @@ from benchmarks.seeds import NO_EVAL, PRESETS  # noqa: E402
 def measure(label: str, devices: int, seeds: int, iterations: int, repeats: int) -> dict:
     import jax
 
-    from rlbench import envs
+    from rlbench import envs, training
     from rlbench.algos import module_for
     from rlbench.parallel import SeedSharding, over_seeds, seed_keys
 
@@ -47,7 +47,7 @@ def measure(label: str, devices: int, seeds: int, iterations: int, repeats: int)
     init = placement.jit(over_seeds(lambda k: mod.init(cfg, env, k)))
     keys = placement.put(seed_keys(0, seeds))
     chunk = placement.jit(
-        over_seeds(mod.make_chunk(cfg, env, iterations)), num_shared=1, donate=True
+        over_seeds(training.make_chunk(mod, cfg, env, iterations)), num_shared=1, donate=True
     )
     t0 = time.perf_counter()
     compiled = chunk.lower(init(keys), start).compile()

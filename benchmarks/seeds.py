@@ -102,7 +102,7 @@ def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
     hydra overrides applied after the preset's (``--overrides``)."""
     import jax
 
-    from rlbench import envs
+    from rlbench import envs, training
     from rlbench.algos import module_for
     from rlbench.parallel import over_seeds, seed_keys
 
@@ -113,7 +113,9 @@ def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
     init = jax.jit(over_seeds(lambda k: mod.init(algo_cfg, env, k)))
     keys = seed_keys(run_cfg.seed, seeds)
     shape = jax.eval_shape(init, keys)
-    chunk = jax.jit(over_seeds(mod.make_chunk(algo_cfg, env, iterations)), donate_argnums=0)
+    chunk = jax.jit(
+        over_seeds(training.make_chunk(mod, algo_cfg, env, iterations)), donate_argnums=0
+    )
     t0 = time.perf_counter()
     compiled = chunk.lower(shape, start).compile()
     compile_s = time.perf_counter() - t0

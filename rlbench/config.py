@@ -209,6 +209,8 @@ class SACConfig:
     buffer_size: int = 1_000_000  # replay buffer transitions per seed
     warmup_steps: int = 5_000  # uniform random actions first (the study names none; CleanRL: 5000)
     updates_per_step: int = 1  # gradient updates per vectorised step of all num_envs environments
+    block_sampling: bool = False  # draw a step's minibatches and noise at once (one gather)
+    update_unroll: int = 1  # updates per iteration of the compiled update loop (scan unroll)
     actor_hidden: tuple = (256, 256)  # actor hidden widths (the study names none; SAC's usual)
     critic_hidden: tuple = (256, 256)  # critic hidden widths
     activation: str = "relu"  # relu | tanh | elu | silu
@@ -225,7 +227,8 @@ class SACConfig:
     def __post_init__(self):
         _check_types(self)
         _positive(self, "total_steps", "num_envs", "learning_rate", "batch_size", "buffer_size")
-        _positive(self, "updates_per_step", "init_alpha", "log_every", "eval_every")
+        _positive(self, "updates_per_step", "update_unroll", "init_alpha", "log_every")
+        _positive(self, "eval_every")
         _positive(self, "eval_episodes", "reward_scale")
         _unit(self, "gamma", "tau")
         _at_least_zero(self, "warmup_steps", "max_grad_norm")

@@ -126,3 +126,16 @@ def sac_critic_target(
     """
     soft_value = jnp.minimum(next_q1, next_q2) - alpha * next_log_prob
     return rewards + gamma * (1.0 - terminated) * soft_value
+
+
+def tanh_gaussian_sample(
+    mean: jax.Array, log_std: jax.Array, eps: jax.Array
+) -> tuple[jax.Array, jax.Array]:
+    """The reparameterised draw a = tanh(mean + exp(log_std) * eps) of a tanh-squashed diagonal
+    Gaussian and its log-density: mean, log_std, eps [..., A] -> (a [..., A], log pi(a) [...]).
+    log pi(a) = sum(log N(u; mean, std)) - sum(log(1 - tanh(u)^2)), the Jacobian term in the
+    stable form 2 (log 2 - u - softplus(-2u))."""
+    u = mean + jnp.exp(log_std) * eps
+    gaussian = jnp.sum(-0.5 * jnp.square(eps) - log_std - 0.5 * jnp.log(2.0 * jnp.pi), axis=-1)
+    log_det = jnp.sum(2.0 * (jnp.log(2.0) - u - jax.nn.softplus(-2.0 * u)), axis=-1)
+    return jnp.tanh(u), gaussian - log_det

@@ -41,7 +41,8 @@ def command_of(argv: list[str]) -> str:
 
 def run_one(run_cfg, algo_cfg, run_dir: str, default_name: bool, command: str, resume=False):
     """Claim ``run_dir`` (a new directory, or the run's own to resume), train, release. Nothing
-    is left behind by a run refused before it wrote anything."""
+    is left behind by a run refused before it wrote anything. -> (summary, the directory used:
+    a taken default name gets a suffix)."""
     from rlbench.console import quiet
 
     quiet()  # imports JAX and MuJoCo with their start-up noise filtered
@@ -66,7 +67,7 @@ def run_one(run_cfg, algo_cfg, run_dir: str, default_name: bool, command: str, r
         raise
     if claim:
         claim.release()
-    return summary
+    return summary, run_dir
 
 
 def single(argv: list[str]) -> None:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rlbench import training
-from rlbench.algos import ppo, sac
+from rlbench.algos import ppo, sac, sac_learner
 from rlbench.config import PPOConfig, SACConfig
 from rlbench.envs import TrainEnv
 from rlbench.envs.probe import PointMass
@@ -253,9 +253,9 @@ def test_sac_update_is_its_three_steps_and_the_target_update():
     def by_hand(learner, key):
         key, sample_key, critic_key, actor_key = jax.random.split(key, 4)
         batch = sample(warm.buffer, sample_key, SAC_CFG.batch_size)
-        learner, _ = sac.critic_step(SAC_CFG, a, learner, batch, critic_key)
-        learner, log_prob, _ = sac.actor_step(SAC_CFG, a, learner, batch["obs"], actor_key)
-        learner, _ = sac.temperature_step(SAC_CFG, a, learner, log_prob)
+        learner, _ = sac_learner.critic_step(SAC_CFG, a, learner, batch, critic_key)
+        learner, log_prob, _ = sac_learner.actor_step(SAC_CFG, a, learner, batch["obs"], actor_key)
+        learner, _ = sac_learner.temperature_step(SAC_CFG, a, learner, log_prob)
         target = ops.soft_update(learner.target_critic_params, learner.critic_params, SAC_CFG.tau)
         return learner.replace(target_critic_params=target), key
 

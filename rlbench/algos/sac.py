@@ -1,6 +1,7 @@
 """SAC with twin critics, Polyak-averaged target critics and automatic temperature.
 
-One logged iteration is ``log_every`` environment steps per seed: each vectorised step of the
+The learner itself (losses and gradient steps) is ``rlbench.algos.sac_learner``. One logged
+iteration is ``log_every`` environment steps per seed: each vectorised step of the
 ``num_envs`` environments is followed by ``updates_per_step`` gradient updates. The first
 ``warmup_steps`` use uniform random actions and make no updates. Everything, the replay buffer
 included, lives inside the jitted scan; seeds are added from outside with ``jax.vmap``.
@@ -12,28 +13,22 @@ from functools import partial
 
 import jax
 import jax.numpy as jnp
-import optax
 from flax import struct
 
-from rlbench import ops, training
+from rlbench import training
+from rlbench.algos.sac_learner import (
+    Noise,
+    SACLearner,
+    learn,
+    networks,
+    optimizer,
+    sample_action,
+    temperature_optimizer,
+)
 from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample
 from rlbench.config import SACConfig
 from rlbench.envs import TimeStep, TrainEnv
-from rlbench.networks import TanhGaussianActor, TwinQ
 from rlbench.training import episode_stats
-
-
-@struct.dataclass
-class SACLearner:
-    """What the gradient updates change: parameters, targets, optimiser states, temperature."""
-
-    actor_params: dict
-    critic_params: dict
-    target_critic_params: dict
-    log_alpha: jax.Array  # []
-    actor_opt: optax.OptState
-    critic_opt: optax.OptState
-    alpha_opt: optax.OptState
 
 
 @struct.dataclass
@@ -48,44 +43,6 @@ class SACState:
     env_steps: jax.Array  # [] int32
     episodes: jax.Array  # [] int32
     diverged: jax.Array  # [] bool
-
-
-def networks(cfg: SACConfig, action_size: int) -> tuple[TanhGaussianActor, TwinQ]:
-    return (
-        TanhGaussianActor(cfg.actor_hidden, action_size, cfg.activation),
-        TwinQ(cfg.critic_hidden, cfg.activation),
-    )
-
-
-def optimizer(cfg: SACConfig, learning_rate: float | None = None) -> optax.GradientTransformation:
-    """Adam at ``learning_rate`` (None: the config's), after global-norm clipping if enabled."""
-    adam = optax.adam(cfg.learning_rate if learning_rate is None else learning_rate)
-    if cfg.max_grad_norm > 0:
-        return optax.chain(optax.clip_by_global_norm(cfg.max_grad_norm), adam)
-    return adam
-
-
-def temperature_optimizer(cfg: SACConfig) -> optax.GradientTransformation:
-    """The temperature's optimiser: the same as the networks' unless alpha_learning_rate is set."""
-    return optimizer(cfg, cfg.alpha_learning_rate)
-
-
-def target_entropy(cfg: SACConfig, action_size: int) -> float:
-    return -float(action_size) if cfg.target_entropy is None else cfg.target_entropy
-
-
-def policy_distribution(mean: jax.Array, log_std: jax.Array):
-    """tanh(N(mean, exp(log_std))) over the last axis: mean, log_std [..., A]."""
-    import distrax  # imported here: it pulls in tensorflow-probability, which PPO never needs
-
-    base = distrax.MultivariateNormalDiag(mean, jnp.exp(log_std))
-    return distrax.Transformed(base, distrax.Block(distrax.Tanh(), ndims=1))
-
-
-def sample_action(actor, params, obs: jax.Array, key: jax.Array) -> tuple[jax.Array, jax.Array]:
-    """obs [..., D] -> (action in (-1, 1) [..., A], log pi(action|obs) [...]), reparameterised."""
-    mean, log_std = actor.apply(params, obs)
-    return policy_distribution(mean, log_std).sample_and_log_prob(seed=key)
 
 
 def transition_row(ts: TimeStep, nxt: TimeStep, action: jax.Array, reward: jax.Array) -> dict:
@@ -141,94 +98,49 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
     )
 
 
-def critic_loss(cfg, action_size, critic_params, learner: SACLearner, batch: dict, key) -> tuple:
-    """Both critics' squared TD error against the soft target (target critics, the actor's next
-    action and its entropy bonus); batch leaves [B, ...]. -> (loss [], mean Q [])."""
-    actor, critic = networks(cfg, action_size)
-    next_action, next_log_prob = sample_action(actor, learner.actor_params, batch["next_obs"], key)
-    next_q = critic.apply(learner.target_critic_params, batch["next_obs"], next_action)
-    target = ops.sac_critic_target(
-        batch["reward"],
-        batch["terminated"],
-        next_q[0],
-        next_q[1],
-        next_log_prob,
-        jnp.exp(learner.log_alpha),
-        cfg.gamma,
-    )
-    q = critic.apply(critic_params, batch["obs"], batch["action"])
-    loss = jnp.sum(jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)), axis=-1))
-    return loss, q.mean()
-
-
-def actor_loss(cfg, action_size, actor_params, learner: SACLearner, obs: jax.Array, key) -> tuple:
-    """E[alpha log pi(a|s) - min_i Q_i(s, a)] with a reparameterised; obs [B, D].
-    -> (loss [], log pi [B])."""
-    actor, critic = networks(cfg, action_size)
-    action, log_prob = sample_action(actor, actor_params, obs, key)
-    q = critic.apply(learner.critic_params, obs, action)
-    alpha = jnp.exp(learner.log_alpha)
-    return jnp.mean(alpha * log_prob - jnp.min(q, axis=0)), log_prob
-
-
-def alpha_loss(log_alpha: jax.Array, log_prob: jax.Array, target: float) -> jax.Array:
-    """L(alpha) = E[-alpha (log pi + H_target)]; lowers alpha when entropy is above target."""
-    return jnp.mean(-jnp.exp(log_alpha) * jax.lax.stop_gradient(log_prob + target))
-
-
-def critic_step(cfg: SACConfig, action_size: int, learner: SACLearner, batch: dict, key):
-    """One Adam step of both critics. -> (learner, {critic_loss, q_mean})."""
-    (loss, q_mean), grads = jax.value_and_grad(
-        partial(critic_loss, cfg, action_size), has_aux=True
-    )(learner.critic_params, learner, batch, key)
-    updates, opt = optimizer(cfg).update(grads, learner.critic_opt, learner.critic_params)
-    params = optax.apply_updates(learner.critic_params, updates)
-    return learner.replace(critic_params=params, critic_opt=opt), {
-        "critic_loss": loss,
-        "q_mean": q_mean,
-    }
-
-
-def actor_step(cfg: SACConfig, action_size: int, learner: SACLearner, obs: jax.Array, key):
-    """One Adam step of the actor against the (already updated) critics.
-    -> (learner, log pi of the batch [B] for the temperature, {actor_loss})."""
-    (loss, log_prob), grads = jax.value_and_grad(
-        partial(actor_loss, cfg, action_size), has_aux=True
-    )(learner.actor_params, learner, obs, key)
-    updates, opt = optimizer(cfg).update(grads, learner.actor_opt, learner.actor_params)
-    params = optax.apply_updates(learner.actor_params, updates)
-    return learner.replace(actor_params=params, actor_opt=opt), log_prob, {"actor_loss": loss}
-
-
-def temperature_step(cfg: SACConfig, action_size: int, learner: SACLearner, log_prob: jax.Array):
-    """One Adam step of log alpha toward the target entropy (none unless autotune_alpha).
-    -> (learner, {alpha_loss, alpha, entropy})."""
-    target = target_entropy(cfg, action_size)
-    log_alpha, opt = learner.log_alpha, learner.alpha_opt
-    loss = alpha_loss(log_alpha, log_prob, target)
-    if cfg.autotune_alpha:
-        grad = jax.grad(alpha_loss)(log_alpha, log_prob, target)
-        updates, opt = temperature_optimizer(cfg).update(grad, opt, log_alpha)
-        log_alpha = optax.apply_updates(log_alpha, updates)
-    metrics = {"alpha_loss": loss, "alpha": jnp.exp(log_alpha), "entropy": -log_prob.mean()}
-    return learner.replace(log_alpha=log_alpha, alpha_opt=opt), metrics
-
-
 def gradient_update(cfg: SACConfig, action_size: int, buffer: ReplayBuffer, carry, _=None):
-    """One SAC update on a fresh minibatch of ``buffer``: critics, actor, temperature, targets.
+    """One SAC update on a fresh minibatch of ``buffer``, its randomness split off the key.
     carry = (learner, key) -> ((learner, key), metrics of scalars)."""
     learner, key = carry
     key, sample_key, critic_key, actor_key = jax.random.split(key, 4)
     batch = sample(buffer, sample_key, cfg.batch_size)
-    learner, c_m = critic_step(cfg, action_size, learner, batch, critic_key)
-    learner, log_prob, a_m = actor_step(cfg, action_size, learner, batch["obs"], actor_key)
-    learner, t_m = temperature_step(cfg, action_size, learner, log_prob)
-    learner = learner.replace(
-        target_critic_params=ops.soft_update(
-            learner.target_critic_params, learner.critic_params, cfg.tau
-        )
+    learner, metrics = learn(cfg, action_size, learner, batch, critic_key, actor_key)
+    return (learner, key), metrics
+
+
+def draw_block(cfg: SACConfig, action_size: int, buffer: ReplayBuffer, key: jax.Array):
+    """Every minibatch and all the policy noise one vectorised step's updates_per_step updates
+    use, drawn at once (one gather from the buffer instead of one per update): (batch with
+    leaves [U, B, ...], noise [U, 2, B, A]); the same distribution as per-update draws."""
+    sample_key, noise_key = jax.random.split(key)
+    u, b = cfg.updates_per_step, cfg.batch_size
+    flat = sample(buffer, sample_key, u * b)
+    batch = jax.tree.map(lambda x: x.reshape((u, b) + x.shape[1:]), flat)
+    return batch, jax.random.normal(noise_key, (u, 2, b, action_size))
+
+
+def block_update(cfg: SACConfig, action_size: int, learner: SACLearner, xs):
+    """One SAC update on a minibatch and noise drawn ahead (``draw_block``): xs = (batch with
+    leaves [B, ...], noise [2, B, A]) -> (learner, metrics of scalars)."""
+    batch, noise = xs
+    return learn(cfg, action_size, learner, batch, Noise(noise[0]), Noise(noise[1]))
+
+
+def updates(cfg: SACConfig, action_size: int, state: SACState):
+    """A vectorised step's updates_per_step updates. -> ((learner, key), metrics [U])."""
+    if cfg.block_sampling:
+        key, block_key = jax.random.split(state.key)
+        xs = draw_block(cfg, action_size, state.buffer, block_key)
+        step = partial(block_update, cfg, action_size)
+        learner, m = jax.lax.scan(step, state.learner, xs, unroll=cfg.update_unroll)
+        return (learner, key), m
+    return jax.lax.scan(
+        partial(gradient_update, cfg, action_size, state.buffer),
+        (state.learner, state.key),
+        None,
+        length=cfg.updates_per_step,
+        unroll=cfg.update_unroll,
     )
-    return (learner, key), {**c_m, **a_m, **t_m}
 
 
 def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions):
@@ -274,12 +186,7 @@ def _iteration(cfg: SACConfig, env: TrainEnv, learning: jax.Array, state: SACSta
 
     def vec_step(state, _):
         state, ended = env_step(cfg, env, state, random_actions=~learning)
-        new, m = jax.lax.scan(
-            partial(gradient_update, cfg, env.action_size, state.buffer),
-            (state.learner, state.key),
-            None,
-            length=cfg.updates_per_step,
-        )
+        new, m = updates(cfg, env.action_size, state)
         learner, key = keep_if(learning, new, (state.learner, state.key))
         state = state.replace(learner=learner, key=key)
         # the warm-up logs no losses, and the temperature it starts from

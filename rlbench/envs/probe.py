@@ -48,4 +48,6 @@ class PointMass(Env):
         metrics.update(
             forward_reward=1.0 - jnp.square(x), ctrl_cost=ctrl, x_position=x, x_velocity=v
         )
+        # merged, so keys a wrapper keeps in metrics (Brax's training wrappers add some) survive
+        metrics = {**state.metrics, **metrics}
         return state.replace(obs=jnp.stack([x, v]), reward=reward, done=done, metrics=metrics)
