@@ -143,32 +143,22 @@ def check_memory(run_cfg, algo, algo_cfg, env, num_devices: int) -> None:
         )
 
 
-def execute(
-    run_cfg,
-    algo_cfg,
-    run_dir: str,
-    console,
-    resume: bool = False,
-    command: str = "",
-    flag: StopFlag | None = None,
-    devices: list | None = None,
-) -> dict:
-    """Train every seed of one configuration into ``run_dir`` (claimed by the caller) and write
-    its files; ``resume`` continues from its checkpoint where it has one. ``flag``: a stop flag
-    the caller installed (a study's, shared by its runs); else one is installed for the run.
-    ``devices``: exactly these devices instead of ``run_cfg.devices``. -> the summary ({} when
-    stopped before its first chunk)."""
-    if flag is None:
-        with stop_requests(console.line) as own:
-            return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, own, devices)
-    return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, devices)
+@dataclasses.dataclass
+class Prepared:
+    """What a run needs besides its directory, built and checked before the directory is
+    claimed: the devices its seeds go to, its algorithm module and environment."""
+
+    placement: object
+    algo: object
+    env: object
 
 
-def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, devices) -> dict:
-    import jax
-
-    from rlbench import envs, provenance
-    from rlbench.parallel import SeedSharding, is_main_process, over_seeds, seed_keys
+def prepare(run_cfg, algo_cfg, devices: list | None = None) -> Prepared:
+    """Devices, algorithm and environment of a run, refused (ConfigError) where the seeds do not
+    divide over the devices or would not fit in their memory. ``devices``: exactly these devices
+    instead of ``run_cfg.devices``."""
+    from rlbench import envs
+    from rlbench.parallel import SeedSharding
 
     try:
         placement = SeedSharding.create(run_cfg.devices, run_cfg.seeds, only=devices)
@@ -177,6 +167,38 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, devices
     algo = ALGORITHMS[run_cfg.algo].load()
     env = envs.from_config(run_cfg.env)
     check_memory(run_cfg, algo, algo_cfg, env, placement.num_devices)
+    return Prepared(placement, algo, env)
+
+
+def execute(
+    run_cfg,
+    algo_cfg,
+    run_dir: str,
+    console,
+    resume: bool = False,
+    command: str = "",
+    flag: StopFlag | None = None,
+    prepared: Prepared | None = None,
+) -> dict:
+    """Train every seed of one configuration into ``run_dir`` (claimed by the caller) and write
+    its files; ``resume`` continues from its checkpoint where it has one. ``flag``: a stop flag
+    the caller installed (a study's, shared by its runs); else one is installed for the run.
+    ``prepared``: from ``prepare`` (built here if not given). -> the summary ({} when stopped
+    before its first chunk)."""
+    prepared = prepared or prepare(run_cfg, algo_cfg)
+    if flag is None:
+        with stop_requests(console.line) as own:
+            return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, own, prepared)
+    return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared)
+
+
+def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared) -> dict:
+    import jax
+
+    from rlbench import provenance
+    from rlbench.parallel import is_main_process, over_seeds, seed_keys
+
+    placement, algo, env = prepared.placement, prepared.algo, prepared.env
     main_process = is_main_process()
     device = {**provenance.device_summary(), "seed_devices": placement.num_devices}
     device["device_kind"] = placement.mesh.devices.flat[0].device_kind

@@ -51,6 +51,7 @@ def run_one(run_cfg, algo_cfg, run_dir: str, default_name: bool, command: str, r
     from rlbench.parallel import is_main_process
 
     configure_process(run_cfg)
+    prepared = driver.prepare(run_cfg, algo_cfg)  # devices and memory: refused before claiming
     main = is_main_process()
     claim = None
     if main:
@@ -60,7 +61,9 @@ def run_one(run_cfg, algo_cfg, run_dir: str, default_name: bool, command: str, r
         run_dir = claim.path
     console = Console(os.path.join(run_dir, "run.log"), enabled=main)
     try:
-        summary = driver.execute(run_cfg, algo_cfg, run_dir, console, resume, command)
+        summary = driver.execute(
+            run_cfg, algo_cfg, run_dir, console, resume, command, prepared=prepared
+        )
     except BaseException:
         if claim:
             claim.release(keep=resume)

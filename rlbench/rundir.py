@@ -71,11 +71,24 @@ def _holds_anything(path: str) -> bool:
     return bool(set(os.listdir(path)) - {LOCK})
 
 
+def _refuse_taken(path: str) -> None:
+    what = "a run" if os.path.exists(os.path.join(path, "config.yaml")) else "files"
+    raise RunDirError(
+        f"{path} already holds {what}; a new run needs a new directory"
+        + (f" (continue that run with resume={path})" if what == "a run" else "")
+    )
+
+
 def claim_new(path: str, default_name: bool) -> Claim:
     """A fresh directory for a new run at ``path``; where ``default_name`` (the name was made from
-    the date and time, not given), a taken name moves on to ``path_2``, ``path_3``, ..."""
+    the date and time, not given), a taken name moves on to ``path_2``, ``path_3``, ...
+    A directory that holds anything is never written to, not even a lock."""
     for n in range(1, 1000):
         candidate = path if n == 1 else f"{path}_{n}"
+        if os.path.isdir(candidate) and _holds_anything(candidate):
+            if default_name:
+                continue
+            _refuse_taken(candidate)
         created = _make(candidate)
         try:
             claim = _lock(candidate, created)
@@ -83,15 +96,11 @@ def claim_new(path: str, default_name: bool) -> Claim:
             if default_name:
                 continue
             raise
-        if not _holds_anything(candidate):
+        if not _holds_anything(candidate):  # no other process filled it meanwhile
             return claim
         claim.release()
         if not default_name:
-            what = "a run" if os.path.exists(os.path.join(candidate, "config.yaml")) else "files"
-            raise RunDirError(
-                f"{candidate} already holds {what}; a new run needs a new directory"
-                + (f" (continue that run with resume={candidate})" if what == "a run" else "")
-            )
+            _refuse_taken(candidate)
     raise RunDirError(f"{path}: no free name among {path}_2 .. {path}_999")
 
 

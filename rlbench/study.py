@@ -158,13 +158,14 @@ def train_run(label, run_cfg, algo_cfg, run_dir, flag, devices, command, estimat
         s = results.read_summary(run_dir)
         if s.get("complete"):
             return s
+    prepared = driver.prepare(run_cfg, algo_cfg, devices)
     claim = rundir.claim_existing(run_dir) if resume else rundir.claim_new(run_dir, False)
     console = Console(os.path.join(run_dir, "run.log"), prefix=f"[{label}] ")
     console.suffix = lambda: _left_text(estimate)
     try:
         t0 = time.perf_counter()
         summary = driver.execute(
-            run_cfg, algo_cfg, run_dir, console, resume, command, flag, devices
+            run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared
         )
         if summary.get("complete"):
             estimate.finished(label, time.perf_counter() - t0)
