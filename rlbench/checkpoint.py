@@ -8,6 +8,7 @@ whose ``config.yaml`` was edited afterwards is refused on resume instead of fail
 
 from __future__ import annotations
 
+import errno
 import os
 import shutil
 
@@ -22,8 +23,9 @@ def _checkpointer():
     import absl.logging
     import orbax.checkpoint as ocp
 
-    absl.logging.set_verbosity(absl.logging.WARNING)  # orbax logs every save at INFO
-
+    # orbax logs every save at INFO, and a failed write as a traceback from its writer thread
+    # before raising it here; rlbench reports the error itself, in one line
+    absl.logging.set_verbosity(absl.logging.FATAL)
     return ocp.StandardCheckpointer()
 
 
@@ -63,13 +65,15 @@ def save(directory: str, state, metrics: dict, next_iteration: int, wall: dict, 
         ckpt = _checkpointer()
         ckpt.save(path, item)
         ckpt.wait_until_finished()
-    except BaseException:
+    except BaseException as e:
         for name in os.listdir(directory):
             full = os.path.join(directory, name)
             if full.startswith(path) and full != final:
                 shutil.rmtree(full, ignore_errors=True)
         if path == final:
             shutil.rmtree(final, ignore_errors=True)
+        if "No space left on device" in str(e):  # tensorstore reports it as a ValueError
+            raise OSError(errno.ENOSPC, "No space left on device", path) from None
         raise
     if path != final:
         shutil.rmtree(final)

@@ -54,6 +54,7 @@ def enable_compilation_cache() -> str | None:
 
     path = cache_dir()
     if path is None:
+        jax.config.update("jax_enable_compilation_cache", False)
         return None
     try:
         os.makedirs(path, exist_ok=True)
