@@ -92,12 +92,15 @@ def _record(ts, nxt, alive) -> dict:
     return rec
 
 
-def rollouts(run: LoadedRun, seed: int = 12345, max_steps: int | None = None) -> dict:
-    """One deterministic episode of every seed's final policy from a fresh random start.
+def rollouts(run: LoadedRun, seed: int = 12345, max_steps: int | None = None, episodes: int = 1):
+    """``episodes`` deterministic episodes of every seed's final policy from fresh random starts,
+    in one program: what the Gymnasium check (their returns), the videos and the gait labels
+    (their first episode) all read, so a command computes it once.
 
-    Returns numpy arrays [S, T, ...]: reward, terminated, truncated, alive (1 up to and including
-    the episode's last step), the INFO_KEYS terms, and qpos/qvel where the task has them; plus
-    ``returns`` [S] and ``lengths`` [S].
+    Returns numpy arrays [S, T, ...] of the first episode: reward, terminated, truncated, alive
+    (1 up to and including the episode's last step), the INFO_KEYS terms, and qpos/qvel where the
+    task has them; ``returns`` [S] and ``lengths`` [S] of the first episode; ``all_returns``
+    [S, episodes].
     """
     import jax
 
@@ -107,30 +110,20 @@ def rollouts(run: LoadedRun, seed: int = 12345, max_steps: int | None = None) ->
     def one(policy_and_key):
         policy, key = policy_and_key
         act = lambda obs: run.act(policy, obs)
-        total, rec = run_episodes(run.env, act, key, 1, max_steps, _record)
-        return total[0], jax.tree.map(lambda x: x[:, 0], rec)
+        return run_episodes(run.env, act, key, episodes, max_steps, _record)
 
     keys = jax.random.split(jax.random.PRNGKey(seed), run.run_cfg.seeds)
     returns, traj = jax.jit(over_seeds(one))((run.policy, keys))
-    out = {k: np.asarray(v) for k, v in traj.items()}
-    out["returns"] = np.asarray(returns)
+    out = {k: np.asarray(v)[:, :, 0] for k, v in traj.items()}
+    out["all_returns"] = np.asarray(returns)
+    out["returns"] = out["all_returns"][:, 0]
     out["lengths"] = out["alive"].sum(1).astype(int)
     return out
 
 
 def mjx_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345) -> np.ndarray:
     """Deterministic returns of every seed's final policy in MJX: [S, episodes]."""
-    import jax
-
-    from rlbench.parallel import over_seeds
-    from rlbench.training import run_episodes
-
-    def seed_returns(policy_and_key):
-        policy, key = policy_and_key
-        return run_episodes(run.env, lambda obs: run.act(policy, obs), key, episodes)[0]
-
-    keys = jax.random.split(jax.random.PRNGKey(seed), run.run_cfg.seeds)
-    return np.asarray(jax.jit(over_seeds(seed_returns))((run.policy, keys)))
+    return rollouts(run, seed, episodes=episodes)["all_returns"]
 
 
 def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say=None):
@@ -208,12 +201,14 @@ def gap_text(report: dict, s: int) -> str:
     return f"{100 * report['relative_gap_per_seed'][s]:.1f}%"
 
 
-def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print) -> dict:
-    """MJX and Gymnasium returns side by side, written to the run's gymnasium_eval.json."""
+def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print, mjx=None) -> dict:
+    """MJX and Gymnasium returns side by side, written to the run's gymnasium_eval.json;
+    ``mjx``: the MJX returns [S, episodes] where already computed (``rollouts``)."""
     from rlbench import results
 
-    say(f"MJX: {episodes} episodes per seed ...")
-    mjx = mjx_returns(run, episodes, seed)
+    if mjx is None:
+        say(f"MJX: {episodes} episodes per seed ...")
+        mjx = mjx_returns(run, episodes, seed)
     gym_, lengths = gymnasium_returns(run, episodes, seed, say)
     report = {
         "episodes": episodes,

@@ -139,7 +139,9 @@ def no_eval_note(runs: list[dict]) -> str:
     )
 
 
-def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None) -> str:
+def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None, rollouts_of=None) -> str:
+    """Gait labels of each run's first evaluation episode per seed; ``rollouts_of``: run
+    directory -> its ``rlbench.evaluate.rollouts``, where a caller already has them."""
     from rlbench.evaluate import load_run, rollouts
 
     lines = []
@@ -155,7 +157,7 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None) -> str:
             continue
         if say:
             say(f"gaits: one episode per seed of {name(r)}")
-        ro = rollouts(load_run(r["dir"]))
+        ro = (rollouts_of or {}).get(r["dir"]) or rollouts(load_run(r["dir"]))
         labels = []
         for i in range(ro["returns"].shape[0]):
             if not np.isfinite(r["final"][i]):
@@ -238,6 +240,7 @@ def write_report(
     th: gaits.GaitThresholds | None = None,
     say=None,
     study: dict | None = None,
+    rollouts_of: dict | None = None,
 ) -> str:
     from rlbench.evaluate import NEAR_ZERO
     from rlbench.evaluate import TRANSFER_TOLERANCE as TOLERANCE
@@ -291,7 +294,7 @@ def write_report(
         "",
         f"Labels from one deterministic episode per seed (thresholds: {th}).",
         "",
-        gait_section(runs, th, say) if with_gaits else "Not computed (--no-gaits).",
+        gait_section(runs, th, say, rollouts_of) if with_gaits else "Not computed (--no-gaits).",
         "",
     ]
     path = os.path.join(out_dir, "report.md")

@@ -21,7 +21,16 @@ import time
 
 from rlbench import cli
 
-STUDY_KEYS = ("study", "seeds", "out_dir", "resume", "episodes", "video_steps", "videos")
+STUDY_KEYS = (
+    "study",
+    "seeds",
+    "out_dir",
+    "resume",
+    "episodes",
+    "video_steps",
+    "videos",
+    "per_device",
+)
 STUDY_FILE = "study.json"
 
 
@@ -35,6 +44,7 @@ class Plan:
     video_steps: int | None
     videos: bool
     runs: dict  # label -> rlbench.run overrides
+    per_device: int = 1  # runs at once on each device (2 on a 2-core CPU: compiling is serial)
 
     def to_json(self) -> dict:
         return dataclasses.asdict(self)
@@ -63,7 +73,7 @@ def parse(argv: list[str]) -> tuple[dict, list[str]]:
             raise cli.CommandLineError(f"{a}: rlbench.study takes key=value arguments only")
         else:
             runs.append(a)
-    for key in ("seeds", "episodes", "video_steps"):
+    for key in ("seeds", "episodes", "video_steps", "per_device"):
         if key in own and own[key] not in ("null", ""):
             if not own[key].replace("_", "").isdigit() or int(own[key]) < 1:
                 raise cli.CommandLineError(f"{key} must be a positive integer; got {own[key]!r}")
@@ -105,6 +115,7 @@ def make_plan(own: dict, extra: list[str]) -> Plan:
         video_steps,
         own.get("videos", "true") == "true",
         runs,
+        int(own.get("per_device", spec.get("per_device", 1))),
     )
 
 
@@ -179,25 +190,31 @@ def _left_text(estimate: Estimate) -> str:
     return "" if left is None else f" | study: ~{left / 60:.0f} min more after this run"
 
 
-def after_run(label: str, run_dir: str, plan: Plan, say) -> None:
-    """The run's Gymnasium check and video mosaic, unless already there."""
+def after_run(label: str, run_dir: str, plan: Plan, say) -> dict | None:
+    """The run's evaluation episodes in MJX (one program: the Gymnasium check's MJX returns,
+    the video and the gait labels all read them), its Gymnasium check and its video mosaic,
+    each unless already there. -> the rollouts, for the report's gait labels."""
     from rlbench import evaluate, results, video
     from rlbench.envs import GYMNASIUM_IDS
 
     s = results.read_summary(run_dir)
     if s["final_return_mean"] is None:
         say(f"{label}: every seed diverged; no Gymnasium check or video")
-        return
-    run = None
-    if s["env"] in GYMNASIUM_IDS and not os.path.exists(
-        os.path.join(run_dir, "gymnasium_eval.json")
-    ):
-        run = evaluate.load_run(run_dir)
-        evaluate.gymnasium_check(run, plan.episodes, 12345, lambda t: say(f"{label}: {t}"))
-    mosaic = os.path.join(run_dir, "videos", "mosaic.mp4")
-    if plan.videos and s["env"] in GYMNASIUM_IDS and not os.path.exists(mosaic):
-        run = run or evaluate.load_run(run_dir)
-        video.write_videos(run, plan.video_steps, say=lambda t: say(f"{label} video: {t}"))
+        return None
+    if s["env"] not in GYMNASIUM_IDS:
+        return None
+    run = evaluate.load_run(run_dir)
+    say(f"{label}: {plan.episodes} evaluation episodes per seed in MJX")
+    ro = evaluate.rollouts(run, episodes=plan.episodes)
+    if not os.path.exists(os.path.join(run_dir, "gymnasium_eval.json")):
+        evaluate.gymnasium_check(
+            run, plan.episodes, 12345, lambda t: say(f"{label}: {t}"), ro["all_returns"]
+        )
+    if plan.videos and not os.path.exists(os.path.join(run_dir, "videos", "mosaic.mp4")):
+        video.write_videos(
+            run, plan.video_steps, say=lambda t: say(f"{label} video: {t}"), rollout=ro
+        )
+    return ro
 
 
 def execute(plan: Plan, study_dir: str, command: str, resumed: bool) -> dict:
@@ -215,9 +232,9 @@ def execute(plan: Plan, study_dir: str, command: str, resumed: bool) -> dict:
     say = lambda t: print(f"[study] {t}", file=sys.stderr, flush=True)
     estimate = Estimate(built)
     devices = jax.local_devices()
-    workers = min(len(devices), len(built))
+    workers = min(len(devices) * plan.per_device, len(built))
     say(
-        f"study={plan.study}: {len(built)} runs x {plan.seeds} seeds on {workers} of "
+        f"study={plan.study}: {len(built)} runs x {plan.seeds} seeds, {workers} at a time on "
         f"{len(devices)} x {devices[0].device_kind}; writing {study_dir}"
     )
     t0 = time.perf_counter()
@@ -225,6 +242,7 @@ def execute(plan: Plan, study_dir: str, command: str, resumed: bool) -> dict:
     for i, label in enumerate(built):
         jobs.put((i, label))
     errors: list[BaseException] = []
+    rollouts_of: dict = {}
 
     def worker(device, flag):
         while not flag.stop and not errors:
@@ -241,7 +259,7 @@ def execute(plan: Plan, study_dir: str, command: str, resumed: bool) -> dict:
                     label, run_cfg, algo_cfg, run_dir, flag, [device], run_command, estimate
                 )
                 if summary.get("complete") and not flag.stop:
-                    after_run(label, run_dir, plan, say)
+                    rollouts_of[run_dir] = after_run(label, run_dir, plan, say)
             except BaseException as e:  # noqa: BLE001 - raised again in the main thread
                 errors.append(e)
 
@@ -249,7 +267,8 @@ def execute(plan: Plan, study_dir: str, command: str, resumed: bool) -> dict:
         if workers == 1:
             worker(devices[0], flag)
         else:
-            threads = [threading.Thread(target=worker, args=(d, flag)) for d in devices[:workers]]
+            slots = [devices[i % len(devices)] for i in range(workers)]
+            threads = [threading.Thread(target=worker, args=(d, flag)) for d in slots]
             for t in threads:
                 t.start()
             for t in threads:
@@ -281,7 +300,7 @@ def execute(plan: Plan, study_dir: str, command: str, resumed: bool) -> dict:
         return record
     say("writing the report")
     run_dirs = [os.path.join(study_dir, k) for k in built]
-    report.write_report(run_dirs, study_dir, True, None, say, study=record)
+    report.write_report(run_dirs, study_dir, True, None, say, record, rollouts_of)
     record["wall_seconds"] = time.perf_counter() - t0
     results.write_json(os.path.join(study_dir, STUDY_FILE), record)
     say(f"done in {record['wall_seconds'] / 60:.1f} min: {os.path.join(study_dir, 'report.md')}")

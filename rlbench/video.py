@@ -94,13 +94,16 @@ def write_videos(
     height: int = 180,
     max_fps: float = 30.0,
     say=None,
+    rollout: dict | None = None,
 ) -> list[str]:
     """One video per seed and a mosaic of all, of the first ``steps`` steps of each seed's
     deterministic episode (the whole episode by default), in real time. ``run`` is a
-    ``rlbench.evaluate.LoadedRun``; ``say(line)`` after each seed."""
+    ``rlbench.evaluate.LoadedRun``; ``rollout``: its ``rollouts`` where already computed;
+    ``say(line)`` after each seed."""
     from rlbench.evaluate import rollouts
 
-    r = rollouts(run)  # the whole episode, so each label carries the episode's full return
+    # the whole episode, so each label carries the episode's full return
+    r = rollout if rollout is not None else rollouts(run)
     if "qpos" not in r:
         raise ValueError("this task has no MuJoCo model to render")
     env = run.env

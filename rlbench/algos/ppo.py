@@ -294,9 +294,10 @@ def act_policy(cfg: PPOConfig, action_size: int, policy: dict, obs: jax.Array):
 
 
 def memory_bytes(cfg: PPOConfig, env: TrainEnv) -> int:
-    """Device bytes one seed needs: its state (parameters, Adam moments, environments) and, three
-    times over, one rollout (the trajectory, the flat batch, an epoch's shuffled copy), from
-    ``jax.eval_shape`` of ``init`` and ``rollout``."""
+    """Device bytes one seed needs: its state (parameters, Adam moments, environments; from
+    ``jax.eval_shape`` of ``init``) and, three times over, one rollout's ``Transition`` (the
+    trajectory, the flat batch, an epoch's shuffled copy): per step and environment, obs and
+    final_obs [D], action [A] and seven scalars, float32."""
     state = jax.eval_shape(partial(init, cfg, env), jax.random.PRNGKey(0))
-    _, traj = jax.eval_shape(partial(rollout, cfg, env), state)
-    return training.tree_bytes(state) + 3 * training.tree_bytes(traj)
+    per_step = 2 * env.observation_size + env.action_size + 7
+    return training.tree_bytes(state) + 3 * cfg.batch_size * per_step * 4

@@ -1,0 +1,94 @@
+"""A wheel of rlbench, installed into a fresh virtual environment, runs every command from
+outside the repository: the configuration files travel inside the package."""
+
+import os
+import subprocess
+import sys
+import sysconfig
+import venv
+
+import pytest
+
+pytestmark = pytest.mark.xdist_group("quick")  # after the quick study: its programs are cached
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    """A venv holding only the rlbench wheel; its dependencies are this environment's, seen
+    through a .pth path entry (so nothing is downloaded), never the repository's sources."""
+    base = tmp_path_factory.mktemp("install")
+    wheels = base / "wheels"
+    out = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), ROOT],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    [wheel] = list(wheels.glob("rlbench-*.whl"))
+    env_dir = base / "venv"
+    venv.create(env_dir, with_pip=True)
+    site = subprocess.run(
+        [str(env_dir / "bin" / "python"), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    with open(os.path.join(site, "dependencies.pth"), "w") as f:
+        f.write(sysconfig.get_paths()["purelib"] + "\n")
+    out = subprocess.run(
+        [str(env_dir / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    return env_dir, wheel
+
+
+def _env():
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    return {**env, "JAX_PLATFORMS": "cpu"}
+
+
+def test_the_wheel_carries_the_configs(installed):
+    import zipfile
+
+    _, wheel = installed
+    names = zipfile.ZipFile(wheel).namelist()
+    for needed in (
+        "rlbench/configs/config.yaml",
+        "rlbench/configs/algo/ppo_base.yaml",
+        "rlbench/configs/experiment/quick.yaml",
+        "rlbench/configs/study/paper.yaml",
+        "rlbench/configs/solver/capped.yaml",
+    ):
+        assert needed in names, needed
+
+
+@pytest.mark.parametrize("script", ["rlbench-run", "rlbench-study", "rlbench-report", "rlbench-video", "rlbench-eval"])
+def test_every_console_script_answers_help(installed, script, tmp_path):
+    env_dir, _ = installed
+    out = subprocess.run(
+        [str(env_dir / "bin" / script), "--help"], capture_output=True, text=True, cwd=tmp_path,
+        env=_env(), timeout=300,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "rlbench" in (out.stdout + out.stderr).lower()
+
+
+def test_the_installed_package_runs_the_quick_job_outside_the_repository(installed, tmp_path):
+    env_dir, _ = installed
+    where = subprocess.run(
+        [str(env_dir / "bin" / "python"), "-c", "import rlbench; print(rlbench.__file__)"],
+        capture_output=True, text=True, cwd=tmp_path, env=_env(),
+    ).stdout
+    assert str(env_dir) in where and ROOT not in where  # the wheel's copy, not the checkout
+    out = subprocess.run(
+        [str(env_dir / "bin" / "rlbench-run"), "experiment=quick", "hydra.run.dir=run"],
+        capture_output=True, text=True, cwd=tmp_path, env=_env(), timeout=900,
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    for name in ("config.yaml", "metrics.csv", "summary.json", "policy.msgpack", "run.log"):
+        assert (tmp_path / "run" / name).exists(), name
