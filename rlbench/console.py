@@ -36,6 +36,15 @@ def quiet() -> None:
     for line in out.getvalue().splitlines():
         if "warp" not in line:
             print(line)
+    try:
+        import mujoco
+
+        # the model files use a compiler attribute MuJoCo 4 deprecates; nothing a user can change
+        mujoco.set_mju_user_warning(
+            lambda msg: None if "settotalmass" in msg else print(f"MuJoCo: {msg}", file=sys.stderr)
+        )
+    except (ImportError, AttributeError):
+        pass
     enable_compilation_cache()
 
 
