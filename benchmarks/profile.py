@@ -17,7 +17,7 @@ PPO: rollout (and, inside it, the environment steps alone), advantage computatio
 and the whole iteration.
 
   python benchmarks/profile.py --small
-  python benchmarks/profile.py --presets sac_study,sac_tuned,ppo_study_x32,ppo_tuned --out ...
+  python benchmarks/profile.py --presets sac_study,sac_brax_form,ppo_study_x32,ppo_tuned --out ...
 """
 
 from __future__ import annotations
@@ -483,7 +483,7 @@ def measure(label, seeds, reps, repeats, workers, extra=()) -> list[dict]:
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--small", action="store_true", help="probe-task presets for a CPU check")
-    p.add_argument("--presets", default="sac_study,sac_tuned,ppo_study_x32,ppo_tuned")
+    p.add_argument("--presets", default="sac_study,sac_brax_form,ppo_study_x32,ppo_tuned")
     p.add_argument("--seeds", type=int, default=5)
     p.add_argument("--reps", type=int, default=50, help="repetitions of a phase in one program")
     p.add_argument("--whole-reps", type=int, default=10, help="repetitions of the whole step")

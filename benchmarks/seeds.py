@@ -64,10 +64,9 @@ PRESETS = {
         "algo.log_every=640",
         "algo.warmup_steps=640",
     ],
-    # the Brax-like form (128 environments, 16 updates of 512 per step), which was the tuned SAC
-    # preset until session 23 and keeps this name so that earlier results read the same; the
-    # tuned preset is now the 64 x 64 form above (sac_study_x64)
-    "sac_tuned": [
+    # SAC in Brax's form (128 environments, 16 updates of 512 per step: experiment=brax_sac_*);
+    # records made before this name was given call it sac_tuned
+    "sac_brax_form": [
         "experiment=brax_sac_halfcheetah",
         "algo.log_every=1280",
         "algo.warmup_steps=1280",
@@ -126,7 +125,7 @@ def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--small", action="store_true", help="tiny probe-task presets for a CPU check")
-    p.add_argument("--presets", default="ppo_study_x32,ppo_tuned,sac_study,sac_tuned")
+    p.add_argument("--presets", default="ppo_study_x32,ppo_tuned,sac_study,sac_brax_form")
     p.add_argument("--seeds", default="1,2,4,8,16,32,64")
     p.add_argument("--iterations", type=int, default=2, help="timed iterations per program")
     p.add_argument("--repeats", type=int, default=3)

@@ -49,111 +49,80 @@ def test_physics_solver_spec():
         parse_solver("four")
 
 
-def _check_grid_record(record, concurrent):
-    """Both probe runs ran to completion, one after the other or at once, with their budgets."""
-    assert record["concurrent"] is concurrent
-    assert [r["label"] for r in record["runs"]] == ["probe_ppo", "probe_sac"]
-    for r in record["runs"]:
-        assert r["returncode"] == 0 and r["summary"]["complete"], r
-        assert r.get("concurrent_runs") == (2 if concurrent else None)
-        assert r["budget_seconds"] == (290 if concurrent else 300)
+def _drive(args, tmp_path, check=True):
+    return _run([os.path.join(ROOT, "benchmarks", "gpu", "drive.py"), *args], tmp_path, check)
 
 
-@pytest.mark.xdist_group("grid")  # one worker: the second compiles from the cache
-def test_grid_small_concurrent(tmp_path):
-    path = tmp_path / "grid.json"
-    grid = os.path.join(ROOT, "benchmarks", "grid.py")
-    _run(
-        [grid, "--small", "--concurrent", "--max-budget", "290"]
-        + ["--work", str(tmp_path / "w"), "--out", str(path)],
-        tmp_path,
-    )
-    _check_grid_record(json.loads(path.read_text()), concurrent=True)
+@pytest.mark.xdist_group("drive")
+def test_driver_runs_a_plan_then_keeps_and_resumes_in_a_second_call(tmp_path):
+    """The small plan's two probe runs and one script complete; a second call on the same work
+    directory keeps what is complete and resumes a run an earlier call's budget stopped (its
+    summary says incomplete and its checkpoint is there); the results are packed without
+    checkpoints."""
+    import tarfile
 
-
-@pytest.mark.xdist_group("grid")  # one worker: the second compiles from the cache
-def test_grid_small_then_a_second_call_keeps_and_resumes(tmp_path):
-    """A sequential grid completes both runs; a second grid call on the same work directory keeps
-    a complete run and resumes one that an earlier call's budget stopped (its summary says
-    incomplete and its checkpoint is there)."""
-    work, grid = tmp_path / "w", os.path.join(ROOT, "benchmarks", "grid.py")
-    _run([grid, "--small", "--work", str(work), "--out", str(tmp_path / "a.json")], tmp_path)
-    first = json.loads((tmp_path / "a.json").read_text())
-    _check_grid_record(first, concurrent=False)
-    # make probe_sac look like a run its budget cut off: incomplete summary, checkpoint kept
+    work, out = tmp_path / "w", tmp_path / "out"
+    plan = os.path.join(ROOT, "benchmarks", "plans", "small.toml")
+    _drive([plan, "--work", str(work), "--out", str(out)], tmp_path)
+    first = json.loads((out / "small.json").read_text())
+    assert [s["status"] for s in first["steps"]] == ["complete"] * 3, first["steps"]
+    assert json.loads((out / "physics_small.json").read_text())["results"]
     summary_path = work / "probe_sac" / "summary.json"
     summary = json.loads(summary_path.read_text())
     summary["complete"] = False
     summary_path.write_text(json.dumps(summary))
-    assert (work / "probe_sac" / "checkpoint").is_dir()
-    _run([grid, "--small", "--work", str(work), "--out", str(tmp_path / "b.json")], tmp_path)
-    second = json.loads((tmp_path / "b.json").read_text())
-    ppo, sac = second["runs"]
-    assert ppo["earlier_call"] and ppo["summary"]["complete"] and "proc" not in ppo
-    assert sac["resumed"] and sac["returncode"] == 0 and sac["summary"]["complete"]
-    log = (work / "probe_sac.log").read_text()
-    assert "resumed at iteration" in log and log.count("final return") == 2  # appended
-    # the grid's wall-clock over both calls: the first ran both runs, the second only probe_sac
-    assert [c["ran"] for c in second["calls"]] == [["probe_ppo", "probe_sac"], ["probe_sac"]]
-    assert second["wall_seconds"] > 0 and first["wall_seconds"] > 0
-    assert second["wall_seconds_all_calls"] == first["wall_seconds"] + second["wall_seconds"]
-    assert second["calls_without_wall_clock"] == 0
+    _drive([plan, "--work", str(work), "--out", str(out)], tmp_path)
+    second = json.loads((out / "small.json").read_text())
+    ppo, sac, physics = second["steps"]
+    assert ppo["status"] == physics["status"] == "complete in an earlier call"
+    assert sac["resumed"] and sac["returncode"] == 0 and sac["status"] == "complete"
+    assert "resume=" in sac["command"]
+    names = tarfile.open(out / "small.tgz").getnames()
+    assert any(n.endswith("probe_ppo/summary.json") for n in names)
+    assert not any("checkpoint" in n.split("/") for n in names)
 
 
-def test_grid_call_killed_from_outside_stays_on_record(tmp_path):
-    """A call is on record from its start: killed before it ends, it leaves a call without a
-    wall-clock, which the next call counts apart (its total is then a lower bound)."""
-    from benchmarks.grid import end_call, start_call, totals
-
-    start_call(str(tmp_path), ["a", "b"])  # killed here
-    start_call(str(tmp_path), ["b"])
-    calls = end_call(str(tmp_path), 12.5)
-    assert [(c["ran"], c["wall_seconds"]) for c in calls] == [(["a", "b"], None), (["b"], 12.5)]
-    assert totals(calls) == {"wall_seconds_all_calls": 12.5, "calls_without_wall_clock": 1}
+def test_driver_refuses_a_bad_plan_naming_the_step(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[[step]]\nkind = "run"\nname = "x"\n')
+    out = _drive([str(bad), "--work", str(tmp_path / "w")], tmp_path, check=False)
+    assert out.returncode != 0 and "step 1 needs" in out.stderr and "overrides" in out.stderr
+    out = _drive([str(bad), "--only", "nothing"], tmp_path, check=False)
+    assert out.returncode != 0
 
 
-def _grid_error(args, tmp_path):
-    """grid.py's exit status and stderr for arguments it must refuse before starting a run."""
-    grid = os.path.join(ROOT, "benchmarks", "grid.py")
-    out = _run([grid, *args], tmp_path, check=False, timeout=120)
-    return out.returncode, out.stderr
+@pytest.mark.parametrize("plan", ["sac_speed", "determinism", "studies", "speed", "small"])
+def test_every_plan_composes(plan):
+    """Each plan's runs and studies are valid command lines of rlbench.run and rlbench.study."""
+    sys.path.insert(0, ROOT)
+    from benchmarks.gpu.drive import read_plan
+    from rlbench import cli, study
+
+    for step in read_plan(os.path.join(ROOT, "benchmarks", "plans", f"{plan}.toml"))["step"]:
+        if step["kind"] == "run":
+            cli.build(step["overrides"])
+        elif step["kind"] == "study":
+            own, extra = study.parse(step["args"])
+            study.check(study.make_plan(own, extra))
 
 
-def test_grid_refuses_bad_budgets_before_starting_anything(tmp_path):
-    """A non-positive --max-budget (a GPU call's deadline already spent) or a runs-file line
-    without a whole number of seconds is an argument error naming the field, file and line, and
-    no work directory is made."""
-    work = tmp_path / "w"
-    rc, err = _grid_error(["--small", "--max-budget", "0", "--work", str(work)], tmp_path)
-    assert rc == 2 and "--max-budget: 0 is not a positive number of seconds" in err
-    runs = tmp_path / "runs.txt"
-    runs.write_text("# label budget overrides\nok 60 algo=ppo\nbad ten algo=sac\n")
-    rc, err = _grid_error(["--runs", str(runs), "--work", str(work)], tmp_path)
-    assert rc == 2 and f"{runs}:3: run 'bad': budget 'ten'" in err
-    runs.write_text("lonely\n")
-    rc, err = _grid_error(["--runs", str(runs), "--work", str(work)], tmp_path)
-    assert rc == 2 and f"{runs}:1: run 'lonely': budget ''" in err
-    rc, err = _grid_error(["--work", str(work)], tmp_path)
-    assert rc == 2 and "--runs: a runs file is needed" in err
-    assert not work.exists()
-
-
-def test_grid_resumes_a_run_killed_before_its_summary(tmp_path):
-    """A run whose process was killed (its call ran past the device's limit) has checkpoints and
-    no summary: the next call resumes it rather than starting it again. A complete summary keeps
-    it; no checkpoint, or only orbax's unfinished save, starts it afresh."""
-    from benchmarks.grid import resumable
-
-    run_dir = tmp_path / "run"
-    (run_dir / "checkpoint" / "step_8.orbax-checkpoint-tmp-17").mkdir(parents=True)
-    assert not resumable(str(run_dir))  # an unfinished save only
-    (run_dir / "checkpoint" / "step_8").mkdir()
-    assert resumable(str(run_dir))  # killed before any summary
-    (run_dir / "summary.json").write_text(json.dumps({"complete": False}))
-    assert resumable(str(run_dir))  # stopped at its budget
-    (run_dir / "summary.json").write_text(json.dumps({"complete": True}))
-    assert not resumable(str(run_dir))
-    assert not resumable(str(tmp_path / "never_started"))
+def test_sac_speed_small(tmp_path):
+    """Every part of the SAC speed benchmark at probe size: updates per variant, a run through
+    rlbench's driver, and Brax's sac.train beside rlbench's at the same steps."""
+    path = tmp_path / "sac_speed.json"
+    variants = "base:;block:algo.block_sampling=true,algo.update_unroll=2"
+    _run(
+        [os.path.join(ROOT, "benchmarks", "sac_speed.py"), "--small", "--variants", variants]
+        + ["--train-variant", "algo.block_sampling=true", "--out", str(path)],
+        tmp_path,
+    )
+    record = json.loads(path.read_text())
+    assert record["device"] and record["command"] and record["git_revision"] and record["date"]
+    rows = {r["part"] + ":" + r.get("variant", ""): r for r in record["rows"]}
+    assert rows["updates:base"]["us_per_update"] > 0 and rows["updates:block"]["us_per_update"] > 0
+    train, brax = rows["train:"], rows["brax:"]
+    assert train["rlbench_train_s"] > 0 and train["env_steps_per_seed"] == 1200
+    assert brax["brax_train_s"] > 0 and brax["ratio"] == brax["rlbench_s"] / brax["brax_train_s"]
 
 
 def test_seeds_small(tmp_path):
@@ -256,25 +225,6 @@ def test_benchmark_presets_compose():
     for label, overrides in PRESETS.items():
         _, algo_cfg = compose([*overrides, "seeds=2", NO_EVAL])  # as seeds.build composes it
         assert algo_cfg.num_iterations >= 1, label
-
-
-@pytest.mark.parametrize(
-    "runs_file",
-    sorted(f for f in os.listdir(os.path.join(ROOT, "benchmarks")) if f.startswith("runs_")),
-)
-def test_runs_files_compose(runs_file):
-    """Every run a GPU call would start composes into valid configs here, before device time is
-    spent on it: labels unique, budgets positive, overrides known, values allowed."""
-    from benchmarks.common import compose
-    from benchmarks.grid import read_runs
-
-    runs = read_runs(os.path.join(ROOT, "benchmarks", runs_file))  # as grid.py reads it
-    for label, budget, overrides in runs:
-        assert budget > 0, (runs_file, label)
-        run_cfg, algo_cfg = compose(overrides)
-        assert algo_cfg.num_iterations >= 1, (runs_file, label)
-    labels = [label for label, _, _ in runs]
-    assert labels and len(labels) == len(set(labels)), runs_file
 
 
 @pytest.mark.parametrize(

@@ -25,7 +25,7 @@ def x64():
     jax.config.update("jax_enable_x64", False)
 
 
-# The solver cap (4 Newton, 8 line-search iterations; NOTES.md entry 6) is 3-5x faster on a GPU; it
+# The solver cap (4 Newton, 8 line-search iterations; docs/environments.md) is 3-5x faster on a GPU; it
 # must keep the same parity, or it changes the physics.
 SOLVERS = {"default": (None, None), "4x8": (4, 8)}
 

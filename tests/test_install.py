@@ -31,7 +31,11 @@ def installed(tmp_path_factory):
     env_dir = base / "venv"
     venv.create(env_dir, with_pip=True)
     site = subprocess.run(
-        [str(env_dir / "bin" / "python"), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        [
+            str(env_dir / "bin" / "python"),
+            "-c",
+            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
+        ],
         capture_output=True,
         text=True,
     ).stdout.strip()
@@ -67,12 +71,18 @@ def test_the_wheel_carries_the_configs(installed):
         assert needed in names, needed
 
 
-@pytest.mark.parametrize("script", ["rlbench-run", "rlbench-study", "rlbench-report", "rlbench-video", "rlbench-eval"])
+@pytest.mark.parametrize(
+    "script", ["rlbench-run", "rlbench-study", "rlbench-report", "rlbench-video", "rlbench-eval"]
+)
 def test_every_console_script_answers_help(installed, script, tmp_path):
     env_dir, _ = installed
     out = subprocess.run(
-        [str(env_dir / "bin" / script), "--help"], capture_output=True, text=True, cwd=tmp_path,
-        env=_env(), timeout=300,
+        [str(env_dir / "bin" / script), "--help"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=_env(),
+        timeout=300,
     )
     assert out.returncode == 0, out.stderr[-2000:]
     assert "rlbench" in (out.stdout + out.stderr).lower()
@@ -82,12 +92,19 @@ def test_the_installed_package_runs_the_quick_job_outside_the_repository(install
     env_dir, _ = installed
     where = subprocess.run(
         [str(env_dir / "bin" / "python"), "-c", "import rlbench; print(rlbench.__file__)"],
-        capture_output=True, text=True, cwd=tmp_path, env=_env(),
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=_env(),
     ).stdout
     assert str(env_dir) in where and ROOT not in where  # the wheel's copy, not the checkout
     out = subprocess.run(
         [str(env_dir / "bin" / "rlbench-run"), "experiment=quick", "hydra.run.dir=run"],
-        capture_output=True, text=True, cwd=tmp_path, env=_env(), timeout=900,
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=_env(),
+        timeout=900,
     )
     assert out.returncode == 0, out.stderr[-3000:]
     for name in ("config.yaml", "metrics.csv", "summary.json", "policy.msgpack", "run.log"):

@@ -7,8 +7,11 @@ import sys
 import numpy as np
 import pytest
 
-from benchmarks.grid import SMALL_SAC
 from tests.test_run import run
+
+# SAC on the probe task at CPU size: 1,000 warm-up steps and 64-wide networks
+SMALL_SAC = ["total_steps=4000", "algo.warmup_steps=1000"]
+SMALL_SAC += ["algo.actor_hidden=[64,64]", "algo.critic_hidden=[64,64]"]
 
 # one worker builds the two runs once for both tests (pytest -n 2 --dist loadgroup)
 pytestmark = pytest.mark.xdist_group("report")

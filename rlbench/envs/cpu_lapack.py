@@ -92,7 +92,7 @@ def install() -> bool:
     if missing:  # a jaxlib this guard was not written against: leave JAX as it is, say so
         warnings.warn(
             f"rlbench: jaxlib {_jaxlib_version()} lacks {missing}; the CPU LAPACK deadlock guard "
-            "is not installed (benchmarks/NOTES.md entry 7)",
+            "is not installed (docs/performance.md, CPU hangs guarded)",
             stacklevel=2,
         )
         return False
