@@ -51,10 +51,24 @@ class Plan:
 
 
 def study_file(name: str) -> dict:
+    """A study's runs: ``configs/study/<name>.yaml``, or a YAML file of the same form given by
+    its path (a study of one's own)."""
     import importlib.resources
 
     import yaml
 
+    if name.endswith((".yaml", ".yml")):
+        if not os.path.isfile(name):
+            raise cli.CommandLineError(f"study={name}: no such file")
+        try:
+            spec = yaml.safe_load(open(name)) or {}
+        except yaml.YAMLError as e:
+            raise cli.CommandLineError(
+                f"study={name}: not valid YAML ({cli.first_line(e)})"
+            ) from None
+        if not isinstance(spec.get("runs"), dict) or not spec["runs"] or "seeds" not in spec:
+            raise cli.CommandLineError(f"study={name}: needs seeds and a mapping of runs")
+        return spec
     path = importlib.resources.files(cli.CONFIG_MODULE) / "study" / f"{name}.yaml"
     if not path.is_file():
         names = sorted(p.name[:-5] for p in path.parent.iterdir() if p.name.endswith(".yaml"))
@@ -89,6 +103,7 @@ def make_plan(own: dict, extra: list[str]) -> Plan:
     goes to the runs it fits (``algo.updates_per_step`` to SAC runs only) and must fit one."""
     name = own.get("study", "paper")
     spec = study_file(name)
+    name = os.path.splitext(os.path.basename(name))[0]
     seeds = int(own.get("seeds", spec["seeds"]))
     video_steps = own.get("video_steps", spec.get("video_steps"))
     video_steps = None if video_steps in (None, "null", "") else int(video_steps)
