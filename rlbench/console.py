@@ -23,6 +23,10 @@ def quiet() -> None:
     TPU libraries, MuJoCo's and Gymnasium's deprecation warnings (rlbench keeps v4 semantics on
     purpose), absl's INFO logging. Then turn on JAX's persistent compilation cache."""
     os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "2")
+    try:  # gymnasium puts its own warning filter first when imported: ours go in front of it
+        import gymnasium  # noqa: F401
+    except ImportError:
+        pass
     for pattern in (".*settotalmass.*", ".*is out of date.*", ".*v4 .*deprecated.*", ".*tpu.*"):
         warnings.filterwarnings("ignore", message=pattern)
     warnings.filterwarnings("ignore", category=DeprecationWarning)

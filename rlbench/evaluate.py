@@ -128,7 +128,10 @@ def mjx_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345) -> np.nda
 
 def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say=None):
     """Every seed's final policy in Gymnasium's own environment on CPU MuJoCo:
-    (returns [S, E], lengths [S, E]); ``say(line)`` after each seed.
+    (returns [S, E], lengths [S, E], first) where ``first`` holds each seed's first episode as
+    ``rollouts`` does (qpos, qvel, x_velocity, torso_angle, terminated, alive: [S, T, ...];
+    returns, lengths: [S]), so that videos and gait labels can show the episode Gymnasium played;
+    ``say(line)`` after each seed.
 
     Episodes end as Gymnasium ends them (termination, or its 1000-step TimeLimit), or at the run's
     own time limit where that is shorter, as in MJX.
@@ -145,30 +148,47 @@ def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say
             f"env.name={name!r} has no Gymnasium counterpart; one of {list(envs.GYMNASIUM_IDS)}"
         )
     act = jax.jit(lambda p, obs: run.act(p, obs[None])[0])
-    returns = np.zeros((run.run_cfg.seeds, episodes))
-    lengths = np.zeros((run.run_cfg.seeds, episodes), int)
-    for s in range(run.run_cfg.seeds):
+    seeds, limit = run.run_cfg.seeds, run.run_cfg.env.episode_length
+    returns = np.zeros((seeds, episodes))
+    lengths = np.zeros((seeds, episodes), int)
+    first = {k: [] for k in ("qpos", "qvel", "x_velocity", "torso_angle", "terminated")}
+    for s in range(seeds):
         t0 = time.perf_counter()
         p = jax.tree.map(lambda x, s=s: x[s], run.policy)
         g = gym.make(envs.GYMNASIUM_IDS[name])
         for e in range(episodes):
             obs, _ = g.reset(seed=seed + 1000 * s + e)
-            total, done, t = 0.0, False, 0
+            total, done, t, rec = 0.0, False, 0, {k: [] for k in first}
             while not done:
+                data = g.unwrapped.data
+                rec["qpos"].append(data.qpos.copy())
+                rec["qvel"].append(data.qvel.copy())
                 action = np.asarray(act(p, jnp.asarray(obs, jnp.float32)), np.float64)
-                obs, reward, terminated, truncated, _ = g.step(action)
+                obs, reward, terminated, truncated, info = g.step(action)
+                rec["x_velocity"].append(info.get("x_velocity", 0.0))
+                rec["torso_angle"].append(g.unwrapped.data.qpos[2])
+                rec["terminated"].append(float(terminated))
                 total += float(reward)
                 t += 1
-                done = terminated or truncated or t >= run.run_cfg.env.episode_length
+                done = terminated or truncated or t >= limit
             returns[s, e], lengths[s, e] = total, t
+            if e == 0:
+                for k, v in rec.items():
+                    first[k].append(np.asarray(v))
         g.close()
         if say:
             say(
-                f"seed {s + 1}/{run.run_cfg.seeds}: Gymnasium {returns[s].mean():,.1f} ± "
+                f"seed {s + 1}/{seeds}: Gymnasium {returns[s].mean():,.1f} ± "
                 f"{returns[s].std():,.1f} over {episodes} episodes "
                 f"({time.perf_counter() - t0:.0f} s)"
             )
-    return returns, lengths
+    T = max(len(x) for x in first["x_velocity"])
+    pad = lambda x: np.concatenate([x, np.repeat(x[-1:], T - len(x), 0)])  # hold the last pose
+    out = {k: np.stack([pad(x) for x in v]) for k, v in first.items()}
+    out["lengths"] = lengths[:, 0]
+    out["returns"] = returns[:, 0]
+    out["alive"] = (np.arange(T)[None] < out["lengths"][:, None]).astype(float)
+    return returns, lengths, out
 
 
 def compare(mjx: np.ndarray, gym_: np.ndarray, tolerance: float = TRANSFER_TOLERANCE) -> dict:
@@ -201,24 +221,28 @@ def gap_text(report: dict, s: int) -> str:
     return f"{100 * report['relative_gap_per_seed'][s]:.1f}%"
 
 
-def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print, mjx=None) -> dict:
-    """MJX and Gymnasium returns side by side, written to the run's gymnasium_eval.json;
-    ``mjx``: the MJX returns [S, episodes] where already computed (``rollouts``)."""
+def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print, mjx=None):
+    """MJX and Gymnasium returns side by side, written to the run's gymnasium_eval.json:
+    ``episodes`` MJX episodes per seed, or ``mjx`` ([S, k] returns) where the caller has them
+    (a study passes each seed's final evaluation in training). -> (report, the first
+    Gymnasium episode of every seed, as ``gymnasium_returns`` gives it)."""
     from rlbench import results
 
+    source = "training's final evaluation" if mjx is not None else f"{episodes} episodes per seed"
     if mjx is None:
         say(f"MJX: {episodes} episodes per seed ...")
         mjx = mjx_returns(run, episodes, seed)
-    gym_, lengths = gymnasium_returns(run, episodes, seed, say)
+    gym_, lengths, first = gymnasium_returns(run, episodes, seed, say)
     report = {
         "episodes": episodes,
-        "mjx_returns": mjx.tolist(),
+        "mjx_source": source,
+        "mjx_returns": np.asarray(mjx).tolist(),
         "gymnasium_returns": gym_.tolist(),
         "gymnasium_lengths": lengths.tolist(),
-        **compare(mjx, gym_),
+        **compare(np.asarray(mjx, float), gym_),
     }
     results.write_json(os.path.join(run.run_dir, "gymnasium_eval.json"), report)
-    return report
+    return report, first
 
 
 def main(argv=None):
@@ -259,7 +283,7 @@ def main(argv=None):
             print(f"seed {s}: MJX return {row.mean():.1f} ± {row.std():.1f} ({args.episodes} ep)")
         print(f"mean {mjx.mean(1).mean():.1f} ± {mjx.mean(1).std():.1f}")
         return {"mjx_returns": mjx.tolist()}
-    report = gymnasium_check(run, args.episodes, args.seed, say)
+    report, _ = gymnasium_check(run, args.episodes, args.seed, say)
     print("| seed | MJX | Gymnasium | gap | within tolerance |")
     print("|---|---|---|---|---|")
     for s in range(len(report["mjx_mean_per_seed"])):

@@ -47,6 +47,13 @@ def load(run_dirs: list[str]) -> list[dict]:
     return runs
 
 
+def ret(x: float) -> str:
+    """A return as the tables print it: whole numbers, but one decimal where it is near zero
+    (a quick run's -1.0 and -0.4 are not "-1" and "-0")."""
+    x = float(x) + 0.0  # no negative zero
+    return f"{x:,.1f}" if abs(x) < 100 else f"{x:,.0f}"
+
+
 def _finite(x: np.ndarray) -> np.ndarray:
     x = np.asarray(x, float)
     return x[np.isfinite(x)]
@@ -72,8 +79,8 @@ def table(runs: list[dict]) -> str:
         diverged = len(s.get("diverged_seeds") or [])
         seeds = f"{s['seeds']}" + (f" ({diverged} diverged)" if diverged else "")
         lines.append(
-            f"| {name(r)} | {s['algo']} | {s['env']} | {seeds} | {f.mean():.0f} ± {f.std():.0f} | "
-            f"{stats.iqm(f):.0f} [{lo:.0f}, {hi:.0f}] | {f.min():.0f} | {f.max():.0f} | "
+            f"| {name(r)} | {s['algo']} | {s['env']} | {seeds} | {ret(f.mean())} ± {ret(f.std())} | "
+            f"{ret(stats.iqm(f))} [{ret(lo)}, {ret(hi)}] | {ret(f.min())} | {ret(f.max())} | "
             f"{np.mean(s['episodes_per_seed']):.0f} | {s['env_steps_per_seed']:,} | {wall:.0f} | "
             f"{wall / s['seeds']:.0f} | {s['env_steps_per_second']:,.0f} | "
             f"{s['device']['device_kind']} |"
@@ -184,7 +191,8 @@ def episode_spread(returns: np.ndarray) -> dict:
     runs and sometimes falls, not a seed that is weak throughout)."""
     r = np.asarray(returns, float)
     median = np.median(r, axis=1, keepdims=True)
-    failed = r < FAILED_FRACTION * np.where(median > 0, median, np.inf)
+    # a seed whose median is not positive has no healthy episodes to fall short of
+    failed = r < np.where(median > 0, FAILED_FRACTION * median, -np.inf)
     q = np.percentile(r, [0, 10, 50, 90, 100])
     return {"quantiles": q.tolist(), "failed_share": float(failed.mean()), "episodes": r.size}
 
@@ -209,10 +217,10 @@ def gymnasium_section(runs: list[dict]) -> str:
         within = g["within_tolerance_per_seed"]
         worst = int(np.argmax(g["relative_gap_per_seed"]))
         spread = episode_spread(g["gymnasium_returns"])
-        q = " / ".join(f"{x:,.0f}" for x in spread["quantiles"])
+        q = " / ".join(ret(x) for x in spread["quantiles"])
         lines.append(
-            f"| {name(r)} | {g['mjx_mean']:,.0f} ± {g['mjx_std']:,.0f} | "
-            f"{g['gymnasium_mean']:,.0f} ± {g['gymnasium_std']:,.0f} | {sum(within)}/{len(within)} "
+            f"| {name(r)} | {ret(g['mjx_mean'])} ± {ret(g['mjx_std'])} | "
+            f"{ret(g['gymnasium_mean'])} ± {ret(g['gymnasium_std'])} | {sum(within)}/{len(within)} "
             f"| seed {worst}: {gap_text(g, worst)} | {q} | "
             f"{100 * spread['failed_share']:.0f}% of {spread['episodes']} |"
         )
@@ -227,7 +235,7 @@ def study_section(study: dict) -> str:
     return (
         f"Study `{plan['study']}`: {len(plan['runs'])} runs x {plan['seeds']} seeds, made with "
         f"`{study['command']}`; training, checks and videos took {seconds / 60:.1f} min on "
-        f"{last.get('workers', 1)} x {last.get('device', '?')}"
+        f"{last.get('device', '?')}, {last.get('workers', 1)} run(s) at a time"
         + (f" over {len(sessions)} sessions (resumed)" if len(sessions) > 1 else "")
         + ". Each run's own command is in its summary.json."
     )
@@ -292,7 +300,9 @@ def write_report(
         "",
         "## Gaits",
         "",
-        f"Labels from one deterministic episode per seed (thresholds: {th}).",
+        "Labels from one deterministic episode per seed ("
+        + ("the first the Gymnasium check played" if rollouts_of else "in MJX")
+        + f"; thresholds: {th}).",
         "",
         gait_section(runs, th, say, rollouts_of) if with_gaits else "Not computed (--no-gaits).",
         "",

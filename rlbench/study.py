@@ -19,6 +19,8 @@ import sys
 import threading
 import time
 
+import numpy as np
+
 from rlbench import cli
 
 STUDY_KEYS = (
@@ -206,9 +208,9 @@ def _left_text(estimate: Estimate) -> str:
 
 
 def after_run(label: str, run_dir: str, plan: Plan, say) -> dict | None:
-    """The run's evaluation episodes in MJX (one program: the Gymnasium check's MJX returns,
-    the video and the gait labels all read them), its Gymnasium check and its video mosaic,
-    each unless already there. -> the rollouts, for the report's gait labels."""
+    """The run's Gymnasium check (its final policies in Gymnasium itself, beside each seed's
+    final evaluation in training) and a video mosaic of the episodes Gymnasium played, each
+    unless already there. -> those episodes, for the report's gait labels (None where none)."""
     from rlbench import evaluate, results, video
     from rlbench.envs import GYMNASIUM_IDS
 
@@ -219,17 +221,21 @@ def after_run(label: str, run_dir: str, plan: Plan, say) -> dict | None:
     if s["env"] not in GYMNASIUM_IDS:
         return None
     run = evaluate.load_run(run_dir)
-    say(f"{label}: {plan.episodes} evaluation episodes per seed in MJX")
-    ro = evaluate.rollouts(run, episodes=plan.episodes)
-    if not os.path.exists(os.path.join(run_dir, "gymnasium_eval.json")):
-        evaluate.gymnasium_check(
-            run, plan.episodes, 12345, lambda t: say(f"{label}: {t}"), ro["all_returns"]
-        )
+    final = np.asarray(s["final_return_per_seed"], float)[:, None]
+    _, episodes = evaluate.gymnasium_check(
+        run, plan.episodes, 12345, lambda t: say(f"{label}: {t}"), final
+    )
     if plan.videos and not os.path.exists(os.path.join(run_dir, "videos", "mosaic.mp4")):
-        video.write_videos(
-            run, plan.video_steps, say=lambda t: say(f"{label} video: {t}"), rollout=ro
-        )
-    return ro
+        try:
+            video.write_videos(
+                run, plan.video_steps, say=lambda t: say(f"{label} video: {t}"), rollout=episodes
+            )
+        except Exception as e:  # noqa: BLE001 - no OpenGL here (MUJOCO_GL), no ffmpeg: say so
+            say(
+                f"{label}: video skipped ({cli.first_line(e)}); set MUJOCO_GL=egl (GPU) or "
+                "osmesa (CPU, Debian's libosmesa6) and ffmpeg"
+            )
+    return episodes
 
 
 def execute(plan: Plan, study_dir: str, command: str, resumed: bool) -> dict:

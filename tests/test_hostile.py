@@ -179,3 +179,31 @@ def test_tools_explain_bad_input_in_one_line(module, args, named, damaged, tmp_p
     assert "Traceback" not in err and named in err, err
     assert seconds < 60
     assert not (tmp_path / "r").exists() and not (tmp_path / "studies").exists()
+
+
+def test_a_failed_job_in_a_sweep_is_reported_and_the_others_run(tmp_path):
+    """devices=64 passes every check of its own but fails on a machine with fewer devices; the
+    sweep reports that job in one line, runs the other, and exits non-zero."""
+    out, _ = run_cli(
+        "rlbench.run",
+        [
+            "-m",
+            "algo=ppo",
+            "env=pointmass",
+            "seeds=2",
+            "total_steps=2048",
+            "devices=1,64",
+            f"hydra.sweep.dir={tmp_path / 'sweep'}",
+        ],
+        tmp_path,
+        timeout=600,
+    )
+    assert out.returncode == 1, out.stderr[-3000:]
+    assert (
+        "job 1 [" in out.stderr
+        and "devices=64" in out.stderr
+        and "1 of 2 jobs failed" in out.stderr
+    )
+    assert "Traceback" not in out.stderr
+    [done] = [d for d in (tmp_path / "sweep").iterdir() if d.is_dir()]
+    assert results.read_summary(str(done))["complete"]

@@ -1,16 +1,10 @@
 """The networks' initialisation: the orthogonal init matches JAX's and is safe under vmap."""
 
-import os
-import subprocess
-import sys
-
 import jax
 import numpy as np
 import pytest
 
 from rlbench.networks import MLP, TwinQ, orthogonal
-
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 @pytest.mark.parametrize("shape", [(17, 256), (256, 256), (64, 6), (3, 40)])
@@ -45,25 +39,27 @@ def test_twin_q_has_two_independent_critics_and_one_for_the_ablation():
     assert one.apply(one.init(jax.random.PRNGKey(1), obs, act), obs, act).shape == (1, 7)
 
 
-def test_vmapped_init_does_not_deadlock():
-    """Regression: a vmapped orthogonal init (a batched LAPACK QR) deadlocked jaxlib's CPU
-    thread pool on 2 cores within a few calls. Run it many times in a child with a deadline."""
-    code = (
-        "import jax, jax.numpy as jnp\n"
-        "from rlbench.networks import MLP, TwinQ\n"
-        "net, q = MLP((256, 256), 12), TwinQ((256, 256))\n"
-        "f = jax.jit(jax.vmap(lambda k: (net.init(k, jnp.zeros(17)),"
-        " q.init(k, jnp.zeros(17), jnp.zeros(6)))))\n"
-        "keys = jax.random.split(jax.random.PRNGKey(0), 5)\n"
-        "for i in range(150):\n"
-        "    jax.block_until_ready(f(keys + i))\n"
-        "print('done')\n"
-    )
-    env = {**os.environ, "JAX_PLATFORMS": "cpu", "PYTHONPATH": ROOT}
-    try:
-        out = subprocess.run(
-            [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=240
-        )
-    except subprocess.TimeoutExpired:
-        pytest.fail("vmapped initialisation hung (thread-pool deadlock in batched QR)")
-    assert out.returncode == 0 and "done" in out.stdout, out.stderr[-2000:]
+def _qr_calls(fn, *args) -> list[tuple[int, ...]]:
+    """The operand shapes of every LAPACK QR the compiled program of ``fn`` calls on the CPU."""
+    import re
+
+    text = jax.jit(fn).lower(*args).as_text()
+    return [
+        tuple(int(d) for d in m.group(1).split("x")[:-1])
+        for m in re.finditer(r"custom_call @lapack_\w*geqrf\w*\(.*?: \(tensor<([0-9x]+)f32>", text)
+    ]
+
+
+def test_vmapped_init_runs_each_qr_on_one_matrix():
+    """The guard against jaxlib 0.10's CPU deadlock: under vmap (seeds, and the twin critics'
+    ensemble) every QR of the orthogonal initialiser is a single matrix, never a batch, so
+    LAPACK never splits work over the thread pool it waits from (docs/performance.md). Checked
+    in the compiled program, not with a deadline that a loaded machine could trip; JAX's own
+    initialiser, batched, is the contrast."""
+    net, q = MLP((256, 256), 12), TwinQ((256, 256))
+    keys = jax.random.split(jax.random.PRNGKey(0), 5)
+    init = jax.vmap(lambda k: (net.init(k, np.zeros(17)), q.init(k, np.zeros(17), np.zeros(6))))
+    shapes = _qr_calls(init, keys)
+    assert shapes and all(len(s) == 2 for s in shapes), shapes
+    batched = _qr_calls(jax.vmap(lambda k: jax.nn.initializers.orthogonal()(k, (256, 256))), keys)
+    assert batched == [(5, 256, 256)]

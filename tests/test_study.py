@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from rlbench import results
+from rlbench import report, results
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -56,12 +56,16 @@ def test_the_quick_study_answers_from_its_run_files(tmp_path):
         s = results.read_summary(run)
         assert s["complete"] and s["seeds"] == 2
         final = np.asarray(s["final_return_per_seed"], float)
-        row = re.search(rf"\| {label} \| \w+ \| halfcheetah \| 2 \| (-?\d+) ± (\d+) \|", text)
+        row = re.search(
+            rf"\| {label} \| \w+ \| halfcheetah \| 2 \| ([-\d.,]+) ± ([\d.,]+) \|", text
+        )
         assert row, label
-        assert int(row.group(1)) == round(final.mean()) and int(row.group(2)) == round(final.std())
+        mean, std = (float(x.replace(",", "")) for x in row.groups())
+        assert abs(mean - final.mean()) <= 0.05 and abs(std - final.std()) <= 0.05
         g = results.read_json(os.path.join(run, "gymnasium_eval.json"))
         assert np.asarray(g["gymnasium_returns"]).shape == (2, 2)
-        assert f"| {label} | {g['mjx_mean']:,.0f} ± {g['mjx_std']:,.0f} |" in text
+        np.testing.assert_allclose(np.asarray(g["mjx_returns"])[:, 0], final)  # the same policies
+        assert f"| {label} | {report.ret(g['mjx_mean'])} ± {report.ret(g['mjx_std'])} |" in text
         assert os.path.getsize(os.path.join(run, "videos", "mosaic.mp4")) > 1000
     assert "SAC (sac_halfcheetah) > ppo (ppo_halfcheetah)" in text
     assert os.path.exists(os.path.join(d, "curves_halfcheetah.png"))

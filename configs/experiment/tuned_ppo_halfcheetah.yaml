@@ -29,4 +29,7 @@ algo:
   activation: silu
   anneal_lr: true
   eval_every: 152  # three evaluations, the last at the end
-  eval_episodes: 8
+  # 32 episodes per evaluation: this preset's policies occasionally collapse in an episode (1 of
+  # 50 Gymnasium episodes of its committed run), and one such episode in 8 moves a seed's mean
+  # four times as much as one in 32
+  eval_episodes: 32

@@ -6,10 +6,16 @@ the environment classes are imported when first used.
 
 from __future__ import annotations
 
-STUDY_ENVS = ("hopper", "halfcheetah")
-ENV_NAMES = (*STUDY_ENVS, "pointmass")  # pointmass: a tiny probe task for fast tests
+STUDY_ENVS = ("hopper", "halfcheetah")  # the study's two tasks
+SUITE_ENVS = (*STUDY_ENVS, "walker2d", "ant")  # the locomotion suite public tables report
+ENV_NAMES = (*SUITE_ENVS, "pointmass")  # pointmass: a tiny probe task for fast tests
 MODELS = ("gymnasium", "brax")
-GYMNASIUM_IDS = {"hopper": "Hopper-v4", "halfcheetah": "HalfCheetah-v4"}
+GYMNASIUM_IDS = {
+    "hopper": "Hopper-v4",
+    "halfcheetah": "HalfCheetah-v4",
+    "walker2d": "Walker2d-v4",
+    "ant": "Ant-v4",
+}
 
 _LAZY = {
     "TimeStep": "rlbench.envs.wrappers",
@@ -69,6 +75,7 @@ def from_config(env_cfg):
 __all__ = [
     "ENV_NAMES",
     "STUDY_ENVS",
+    "SUITE_ENVS",
     "GYMNASIUM_IDS",
     "INFO_KEYS",
     "MODELS",

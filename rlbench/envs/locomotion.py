@@ -1,8 +1,9 @@
-"""Gymnasium's Hopper-v4 and HalfCheetah-v4 on MuJoCo-MJX.
+"""Gymnasium's Hopper-v4, HalfCheetah-v4, Walker2d-v4 and Ant-v4 on MuJoCo-MJX.
 
 The model files are the ones the installed gymnasium package ships (never copied), and every number
-below mirrors gymnasium/envs/mujoco/{hopper,half_cheetah}_v4.py: frame skip, reward weights, healthy
-checks, reset noise and observation layout. Each environment is a single, unbatched instance with pure
+below mirrors gymnasium/envs/mujoco/{hopper,half_cheetah,walker2d,ant}_v4.py: frame skip, reward
+weights, healthy checks, reset noise and observation layout (Ant-v4 without its contact forces,
+as v4's default leaves them out). Each environment is a single, unbatched instance with pure
 ``reset(key)`` and ``step(state, action)``; batching is ``jax.vmap``. The class follows Brax's ``Env``
 interface (state is ``brax.envs.base.State`` holding an ``mjx.Data``), so Brax's trainers can drive it.
 
@@ -45,20 +46,28 @@ def gymnasium_asset(filename: str) -> str:
 
 @dataclass(frozen=True)
 class LocomotionSpec:
-    """Everything that tells Hopper-v4 and HalfCheetah-v4 apart."""
+    """Everything that tells the v4 locomotion tasks apart."""
 
     xml: str
     frame_skip: int
     ctrl_cost_weight: float
     reset_noise_scale: float
-    qvel_noise: str  # "uniform" (Hopper) or "normal" (HalfCheetah), as gymnasium draws it
-    obs_qvel_clip: float | None  # Hopper clips velocities in the observation to [-10, 10]
+    qvel_noise: str  # "uniform" (Hopper, Walker2d) or "normal" (HalfCheetah, Ant), as gymnasium
+    obs_qvel_clip: float | None  # Hopper and Walker2d clip observed velocities to [-10, 10]
     healthy_reward: float
     terminate_when_unhealthy: bool
-    healthy_state_range: tuple[float, float] = (-100.0, 100.0)
+    healthy_state_range: tuple[float, float] | None = (-100.0, 100.0)  # qpos, qvel [2:]; Hopper
     healthy_z_range: tuple[float, float] = (0.7, float("inf"))
-    healthy_angle_range: tuple[float, float] = (-0.2, 0.2)
+    healthy_angle_range: tuple[float, float] | None = (-0.2, 0.2)  # qpos[2]; None: no check
     forward_reward_weight: float = 1.0
+    obs_skip_qpos: int = 1  # leading qpos left out of the observation: x (Ant: x and y)
+    z_index: int = 1  # qpos index of the torso height (Ant's free joint: 2)
+    # Ant: its z range includes its bounds and the whole state must be finite
+    healthy_inclusive: bool = False
+    planar: bool = True  # the torso angle is qpos[2]; else (Ant) the tilt of its up axis
+    # Ant's forward velocity is its torso body's, read from xpos as gymnasium reads it (the
+    # positions of the last substep's forward pass); the planar bodies' is qpos[0]'s
+    x_from_torso: bool = False
 
 
 HOPPER_V4 = LocomotionSpec(
@@ -83,7 +92,40 @@ HALFCHEETAH_V4 = LocomotionSpec(
     terminate_when_unhealthy=False,
 )
 
-SPECS = {"hopper": HOPPER_V4, "halfcheetah": HALFCHEETAH_V4}
+WALKER2D_V4 = LocomotionSpec(
+    xml="walker2d.xml",
+    frame_skip=4,
+    ctrl_cost_weight=1e-3,
+    reset_noise_scale=5e-3,
+    qvel_noise="uniform",
+    obs_qvel_clip=10.0,
+    healthy_reward=1.0,
+    terminate_when_unhealthy=True,
+    healthy_state_range=None,
+    healthy_z_range=(0.8, 2.0),
+    healthy_angle_range=(-1.0, 1.0),
+)
+
+ANT_V4 = LocomotionSpec(
+    xml="ant.xml",
+    frame_skip=5,
+    ctrl_cost_weight=0.5,
+    reset_noise_scale=0.1,
+    qvel_noise="normal",
+    obs_qvel_clip=None,
+    healthy_reward=1.0,
+    terminate_when_unhealthy=True,
+    healthy_state_range=None,
+    healthy_z_range=(0.2, 1.0),
+    healthy_angle_range=None,
+    obs_skip_qpos=2,
+    z_index=2,
+    healthy_inclusive=True,
+    planar=False,
+    x_from_torso=True,
+)
+
+SPECS = {"hopper": HOPPER_V4, "halfcheetah": HALFCHEETAH_V4, "walker2d": WALKER2D_V4, "ant": ANT_V4}
 
 
 class MjxLocomotion(Env):
@@ -118,7 +160,7 @@ class MjxLocomotion(Env):
     # -- Brax Env interface -------------------------------------------------------------------
     @property
     def observation_size(self) -> int:
-        return self.mj_model.nq - 1 + self.mj_model.nv
+        return self.mj_model.nq - self.spec.obs_skip_qpos + self.mj_model.nv
 
     @property
     def action_size(self) -> int:
@@ -160,7 +202,10 @@ class MjxLocomotion(Env):
         data = data0.replace(ctrl=action.astype(data0.ctrl.dtype))
         data = jax.lax.fori_loop(0, self.spec.frame_skip, lambda _, d: mjx.step(self.sys, d), data)
 
-        x_velocity = (data.qpos[0] - data0.qpos[0]) / self.dt
+        if self.spec.x_from_torso:
+            x_velocity = (data.xpos[self.torso_id, 0] - data0.xpos[self.torso_id, 0]) / self.dt
+        else:
+            x_velocity = (data.qpos[0] - data0.qpos[0]) / self.dt
         forward_reward = self.spec.forward_reward_weight * x_velocity
         ctrl_cost = self.spec.ctrl_cost_weight * jnp.sum(jnp.square(action))
         healthy = self._is_healthy(data)
@@ -194,25 +239,39 @@ class MjxLocomotion(Env):
         qvel = data.qvel
         if self.spec.obs_qvel_clip is not None:
             qvel = jnp.clip(qvel, -self.spec.obs_qvel_clip, self.spec.obs_qvel_clip)
-        return jnp.concatenate([data.qpos[1:], qvel])
+        return jnp.concatenate([data.qpos[self.spec.obs_skip_qpos :], qvel])
 
     def _pose(self, data: mjx.Data) -> dict[str, jax.Array]:
         return {
             "x_position": data.qpos[0],
             "torso_height": data.xpos[self.torso_id, 2],
-            "torso_angle": data.qpos[2],
+            "torso_angle": data.qpos[2] if self.spec.planar else torso_tilt(data.qpos[3:7]),
         }
 
     def _is_healthy(self, data: mjx.Data) -> jax.Array:
         s = self.spec
-        z, angle = data.qpos[1], data.qpos[2]
-        state = jnp.concatenate([data.qpos, data.qvel])[2:]
-        healthy_state = jnp.all(
-            (s.healthy_state_range[0] < state) & (state < s.healthy_state_range[1])
-        )
-        healthy_z = (s.healthy_z_range[0] < z) & (z < s.healthy_z_range[1])
-        healthy_angle = (s.healthy_angle_range[0] < angle) & (angle < s.healthy_angle_range[1])
-        return healthy_state & healthy_z & healthy_angle
+        z, lo, hi = data.qpos[s.z_index], *s.healthy_z_range
+        state = jnp.concatenate([data.qpos, data.qvel])
+        healthy = jnp.bool_(True)
+        if s.healthy_state_range is not None:
+            low, high = s.healthy_state_range
+            healthy = healthy & jnp.all((low < state[2:]) & (state[2:] < high))
+        if s.healthy_inclusive:
+            healthy = healthy & jnp.all(jnp.isfinite(state)) & (lo <= z) & (z <= hi)
+        else:
+            healthy = healthy & (lo < z) & (z < hi)
+        if s.healthy_angle_range is not None:
+            angle, (low, high) = data.qpos[2], s.healthy_angle_range
+            healthy = healthy & (low < angle) & (angle < high)
+        return healthy
+
+
+def torso_tilt(quat: jax.Array) -> jax.Array:
+    """The angle (rad) between a free body's up axis and the world's, from its orientation
+    quaternion (w, x, y, z): 0 upright, pi upside down."""
+    w, x, y, z = quat
+    up_z = 1.0 - 2.0 * (x * x + y * y)
+    return jnp.arccos(jnp.clip(up_z, -1.0, 1.0))
 
 
 class BraxModelEnv(Env):
@@ -224,6 +283,8 @@ class BraxModelEnv(Env):
     _TERMS = {
         "hopper": ("reward_forward", "reward_ctrl", "reward_healthy"),
         "halfcheetah": ("reward_run", "reward_ctrl", None),
+        "walker2d": ("reward_forward", "reward_ctrl", "reward_healthy"),
+        "ant": ("reward_forward", "reward_ctrl", "reward_survive"),
     }
 
     def __init__(self, name: str):
@@ -269,6 +330,6 @@ class BraxModelEnv(Env):
             x_position=data.qpos[0],
             x_velocity=state.metrics["x_velocity"],
             torso_height=data.xpos[self.torso_id, 2],
-            torso_angle=data.qpos[2],
+            torso_angle=data.qpos[2] if self.name != "ant" else torso_tilt(data.qpos[3:7]),
         )
         return state.replace(metrics=metrics)
