@@ -30,8 +30,10 @@ def x64():
 SOLVERS = {"default": (None, None), "4x8": (4, 8)}
 
 
-@pytest.mark.parametrize("solver", SOLVERS)
-@pytest.mark.parametrize("name", envs.STUDY_ENVS)
+PARITY_CASES = [(n, s) for n in envs.STUDY_ENVS for s in SOLVERS] + [("walker2d", "default")]
+
+
+@pytest.mark.parametrize("name,solver", PARITY_CASES)
 def test_parity_with_gymnasium(name, solver, x64):
     iterations, ls_iterations = SOLVERS[solver]
     env = envs.make(name, "gymnasium", iterations, ls_iterations)
@@ -49,9 +51,9 @@ def test_parity_with_gymnasium(name, solver, x64):
     step = jax.jit(env.step)
     rng = np.random.default_rng(7)
     for t in range(PARITY_STEPS):
-        # Hopper falls within ~25 steps under full-range random torques; smaller ones keep it up
-        # long enough that the healthy and the terminated branches are both compared.
-        scale = 0.3 if name == "hopper" else 1.0
+        # Hopper and Walker2d fall within ~25 steps under full-range random torques; smaller
+        # ones keep them up long enough that the healthy and terminated branches are compared.
+        scale = 0.3 if name in ("hopper", "walker2d") else 1.0
         action = rng.uniform(-scale, scale, env.action_size)
         obs, reward, terminated, truncated, info = g.step(action)
         state = step(state, jnp.asarray(action))
@@ -169,3 +171,28 @@ def test_brax_model_option():
     assert s.obs.shape == (17,)
     for key in envs.INFO_KEYS:
         assert key in s.metrics
+
+
+def test_ant_matches_gymnasium_until_its_first_ground_contact(x64):
+    """Ant-v4's observation (without contact forces: 27 = qpos[2:] + qvel), reward terms,
+    healthy check and reset match Gymnasium's while the body falls to the ground. From the
+    first contact on, MJX's contact solution for this model differs from MuJoCo's (1e-3 within a
+    few steps, with or without the geoms' margin and with Euler as with RK4), so Ant's parity is
+    stated only this far (docs/environments.md)."""
+    env = envs.make("ant")
+    g = gym.make("Ant-v4").unwrapped
+    g.reset(seed=3)
+    assert env.observation_size == g.observation_space.shape[0] == 27
+    state = jax.jit(env.reset_to)(jnp.asarray(g.data.qpos), jnp.asarray(g.data.qvel))
+    np.testing.assert_allclose(state.obs, g._get_obs(), atol=1e-12)
+    step = jax.jit(env.step)
+    rng = np.random.default_rng(7)
+    for t in range(3):  # airborne: the torso starts 0.75 above the floor
+        action = rng.uniform(-0.3, 0.3, env.action_size)
+        obs, reward, terminated, _, info = g.step(action)
+        assert g.data.ncon == 0, "a contact already"
+        state = step(state, jnp.asarray(action))
+        np.testing.assert_allclose(state.obs, obs, atol=1e-6, err_msg=f"step {t}")
+        np.testing.assert_allclose(state.reward, reward, atol=1e-6)
+        np.testing.assert_allclose(state.metrics["x_velocity"], info["x_velocity"], atol=1e-6)
+        assert bool(state.done) == terminated

@@ -189,7 +189,11 @@ class MjxLocomotion(Env):
         zero = jnp.zeros((), dtype=qpos.dtype)
         metrics = {k: zero for k in INFO_KEYS}
         metrics.update(self._pose(data))
-        return State(data, self._obs(data), zero, zero, metrics, {})
+        if self.spec.planar:
+            obs = self._obs(data)
+        else:  # MJX normalises a free joint's quaternion in qpos; gymnasium observes it as set
+            obs = self._obs(data.replace(qpos=qpos))
+        return State(data, obs, zero, zero, metrics, {})
 
     def step(self, state: State, action: jax.Array) -> State:
         """State, action [action_size] -> next State; ``done`` is 1.0 on termination only."""
