@@ -117,6 +117,69 @@ def record_rows() -> list[str]:
     return rows
 
 
+SHAPES = "runs/ppo_hopper_rollout_shape_cpu"
+
+
+def shape_rows() -> list[tuple[str, int, int, list[float]]]:
+    """(run, environments, steps per environment, final returns per seed) of the study PPO's
+    rollout-shape runs on Hopper: the same 2,048 samples per update, collected in other shapes."""
+    out = []
+    for path in sorted(glob.glob(os.path.join(RESULTS, SHAPES, "*", "summary.json"))):
+        d = os.path.dirname(path)
+        s, cfg = _read(path), _config(d)
+        if s["env_steps_per_seed"] != 98_304:
+            continue
+        a = cfg["algo"]
+        out.append(
+            (os.path.basename(d), a["num_envs"], a["rollout_steps"], s["final_return_per_seed"])
+        )
+    return sorted(out, key=lambda r: r[2])
+
+
+def shape_figure(path: str) -> None:
+    """Final return against rollout shape (docs/rollout_shape.png): each seed, and the mean."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = shape_rows()
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for i, (*_, finals) in enumerate(rows):
+        ax.scatter([i] * len(finals), finals, color="tab:blue", alpha=0.6)
+        ax.plot([i - 0.2, i + 0.2], [sum(finals) / len(finals)] * 2, color="tab:blue", lw=2)
+    ax.set_xticks(range(len(rows)), [f"{e} envs x {t}" for _, e, t, _ in rows])
+    ax.set_ylabel("final return (98,304 steps)")
+    ax.set_title("Study PPO on Hopper: 2,048 samples per update, other shapes")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def shape_section() -> list[str]:
+    rows = shape_rows()
+    lines = [
+        "## PPO's rollout shape on Hopper",
+        "",
+        "The study's PPO with GAE on Hopper, the same hyperparameters and 2,048 samples per update "
+        "collected as different numbers of environments x steps, solver capped, 98,304 steps per "
+        f"seed on the CPU ([{SHAPES}](../benchmarks/results/{SHAPES}/), `run.sh` there has the "
+        "commands). Longer segments learn faster at this small scale; "
+        "`benchmarks/plans/` holds no 1M-step version of this ablation yet.",
+        "",
+        "![final return against rollout shape](rollout_shape.png)",
+        "",
+        "| shape | seeds | final returns |",
+        "|---|---:|---|",
+    ]
+    for _, envs, steps, finals in rows:
+        lines.append(
+            f"| {envs} envs x {steps} | {len(finals)} | {', '.join(f'{x:,.0f}' for x in finals)} |"
+        )
+    return lines
+
+
 def render() -> str:
     return "\n".join(
         [
@@ -124,6 +187,8 @@ def render() -> str:
             "## Runs",
             "",
             *run_rows(),
+            "",
+            *shape_section(),
             "",
             "## Benchmark records",
             "",
@@ -149,6 +214,7 @@ def main(argv=None) -> int:
     os.makedirs(os.path.dirname(DOC), exist_ok=True)
     with open(DOC, "w") as f:
         f.write(text)
+    shape_figure(os.path.join(os.path.dirname(DOC), "rollout_shape.png"))
     print(DOC)
     return 0
 

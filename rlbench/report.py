@@ -20,6 +20,7 @@ import numpy as np
 from rlbench import results
 from rlbench.analysis import gaits, stats
 from rlbench.analysis.curves import curves, name
+from rlbench.envs import SUITE_ENVS
 
 STUDY_STEPS = 1_000_000  # the study's 1000 episodes at HalfCheetah's fixed 1000 steps
 # The study's wall-clock per trial (minutes), from its text.
@@ -157,7 +158,7 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None, rollouts_
         has_policy = os.path.isdir(os.path.join(r["dir"], "checkpoint")) or os.path.exists(
             os.path.join(r["dir"], results.POLICY_FILE)
         )
-        if s["env"] not in ("hopper", "halfcheetah") or not has_policy:
+        if s["env"] not in SUITE_ENVS or not has_policy:
             continue
         if not _finite(r["final"]).size:
             lines.append(f"- {name(r)}: every seed diverged; no policy to label")
@@ -165,17 +166,14 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None, rollouts_
         if say:
             say(f"gaits: one episode per seed of {name(r)}")
         ro = (rollouts_of or {}).get(r["dir"]) or rollouts(load_run(r["dir"]))
-        labels = []
+        labels, order = [], ()
         for i in range(ro["returns"].shape[0]):
             if not np.isfinite(r["final"][i]):
                 continue  # a diverged seed's policy holds NaNs
             n = max(1, int(ro["lengths"][i]))
             traj = {k: ro[k][i, :n] for k in ("x_velocity", "torso_angle", "terminated")}
-            if s["env"] == "hopper":
-                labels.append(gaits.label_hopper(traj, ro["alive"].shape[1], th))
-            else:
-                labels.append(gaits.label_halfcheetah(traj, th))
-        order = gaits.HOPPER_LABELS if s["env"] == "hopper" else gaits.CHEETAH_LABELS
+            one, order = gaits.label(s["env"], traj, ro["alive"].shape[1], th)
+            labels.append(one)
         lines.append(
             f"- {name(r)} ({s['algo']} on {s['env']}): {gaits.count_labels(labels, order)}"
         )

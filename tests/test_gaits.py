@@ -53,3 +53,22 @@ def test_counts_read_like_the_study():
     labels = ["forward", "forward", "reverse", "forward", "flipped"]
     assert count_labels(labels, CHEETAH_LABELS) == "3/5 forward, 1/5 reverse, 1/5 flipped"
     assert count_labels(["never stable"] * 2, HOPPER_LABELS) == "2/2 never stable"
+
+
+def test_walker2d_and_ant_labels():
+    from rlbench.analysis.gaits import label
+
+    T = 1000
+    walk = {"x_velocity": np.full(T, 1.0), "torso_angle": np.zeros(T), "terminated": np.zeros(T)}
+    assert label("walker2d", walk, T)[0] == "sustained walking"
+    fell = {k: v[:300] for k, v in walk.items()}
+    fell["terminated"] = np.r_[np.zeros(299), 1.0]
+    assert label("walker2d", fell, T)[0] == "stable then fell"
+    assert label("ant", walk, T)[0] == "forward"
+    assert label("ant", fell, T)[0] == "fell"
+    upside_down = {**walk, "torso_angle": np.full(T, 3.0)}  # the tilt from vertical, rad
+    assert label("ant", upside_down, T)[0] == "flipped"
+    assert label("ant", {**walk, "x_velocity": np.zeros(T)}, T) == (
+        "stationary",
+        label("ant", walk, T)[1],
+    )

@@ -14,6 +14,8 @@ import numpy as np
 
 CHEETAH_LABELS = ("forward", "reverse", "flipped", "stationary")
 HOPPER_LABELS = ("sustained hopping", "stable then fell", "never stable", "standing")
+WALKER_LABELS = ("sustained walking", "stable then fell", "never stable", "standing")
+ANT_LABELS = ("forward", "reverse", "flipped", "stationary", "fell")
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,36 @@ def label_hopper(traj: dict, episode_length: int, th: GaitThresholds = DEFAULT_T
     if fell or steps < episode_length:
         return "stable then fell"
     return "sustained hopping" if np.mean(traj["x_velocity"]) >= th.hop_speed else "standing"
+
+
+def label_walker2d(traj: dict, episode_length: int, th: GaitThresholds = DEFAULT_THRESHOLDS):
+    """Walker2d ends its episode by falling as Hopper does; its full-length gait is walking."""
+    label = label_hopper(traj, episode_length, th)
+    return "sustained walking" if label == "sustained hopping" else label
+
+
+def label_ant(traj: dict, th: GaitThresholds = DEFAULT_THRESHOLDS) -> str:
+    """Ant: "fell" where its episode ended unhealthy (torso below 0.2 or above 1.0), "flipped"
+    where its torso's up axis pointed below the horizon (``torso_angle`` is that tilt, 0 to pi)
+    for flip_fraction of the episode, else by its mean forward velocity as HalfCheetah."""
+    if np.any(traj["terminated"]):
+        return "fell"
+    tilt = np.asarray(traj["torso_angle"], dtype=np.float64)
+    if np.mean(tilt > th.flip_angle) >= th.flip_fraction:
+        return "flipped"
+    v = float(np.mean(traj["x_velocity"]))
+    return "forward" if v >= th.speed else "reverse" if v <= -th.speed else "stationary"
+
+
+def label(env: str, traj: dict, episode_length: int, th: GaitThresholds = DEFAULT_THRESHOLDS):
+    """The label of one episode of ``env`` and the order its labels are counted in."""
+    if env == "hopper":
+        return label_hopper(traj, episode_length, th), HOPPER_LABELS
+    if env == "walker2d":
+        return label_walker2d(traj, episode_length, th), WALKER_LABELS
+    if env == "ant":
+        return label_ant(traj, th), ANT_LABELS
+    return label_halfcheetah(traj, th), CHEETAH_LABELS
 
 
 def count_labels(labels: list[str], order: tuple[str, ...]) -> str:
