@@ -167,7 +167,7 @@ def part_updates(args, variants, out_dir: str) -> list[dict]:
 
 def part_train(args, overrides: list[str], out_dir: str) -> dict:
     from rlbench import cli, results
-    from rlbench.run import run_one
+    from rlbench.launch import run_one
 
     run_dir = os.path.join(out_dir, f"train_{args.label}")
     run_cfg, cfg, _ = cli.build(

@@ -98,6 +98,20 @@ def register() -> None:
 
 # -- help -----------------------------------------------------------------------------------------
 
+
+def field_comments(cls) -> dict[str, str]:
+    """Each field's trailing ``# comment`` in this file: what ``--help`` prints beside it."""
+    import inspect
+    import re
+
+    out = {}
+    for line in inspect.getsource(cls).splitlines():
+        m = re.match(r"\s+(\w+): [^=]+= .*?  # (.*)$", line)
+        if m:
+            out[m.group(1)] = m.group(2)
+    return out
+
+
 RUN_EXTRA_HELP = {
     "total_steps": "environment steps per trial (sets algo.total_steps)",
     "resume": "a run directory to continue from its checkpoint (total_steps= may extend it)",
@@ -105,7 +119,7 @@ RUN_EXTRA_HELP = {
 
 
 def _options(cls, prefix: str, skip=()) -> list[str]:
-    comments = C.field_comments(cls)
+    comments = field_comments(cls)
     lines = []
     for f in dataclasses.fields(cls):
         if f.name in skip or f.name == "env":

@@ -7,91 +7,24 @@ its field and what is allowed, and runs when a record is built, before anything 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields
+
+from rlbench.checks import (  # noqa: F401 - ConfigError and require are this module's API too
+    ConfigError,
+    _at_least_zero,
+    _check_types,
+    _is_int,
+    _one_of,
+    _positive,
+    _steps,
+    _unit,
+    _widths,
+    require,
+)
 
 ACTIVATION_NAMES = ("relu", "tanh", "elu", "silu")
 MATMUL_PRECISIONS = ("highest", "high", "default")
-MAX_STEPS = 2**31 - 1  # environment steps per seed: the counters in the jitted state are int32
-MAX_ITERATIONS = 1_000_000  # logged iterations per seed: rows of metrics.csv per seed
 MAX_EPISODE_LENGTH = 1_000_000
-
-
-class ConfigError(ValueError):
-    """A configuration value outside what is allowed."""
-
-
-def require(ok: bool, name: str, allowed: str, value) -> None:
-    if not ok:
-        raise ConfigError(f"{name} must be {allowed}; got {value!r}")
-
-
-def _is_int(v) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
-
-
-def _is_number(v) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool)
-
-
-def _check_types(obj) -> None:
-    """Reject values of the wrong type and non-finite numbers; the type is the field's annotation
-    (a string: this module uses postponed annotations)."""
-    for f in fields(obj):
-        value, kind = getattr(obj, f.name), f.type
-        name = f"{obj.PREFIX}{f.name}"
-        if kind == "bool":
-            require(isinstance(value, bool), name, "true or false", value)
-        elif kind == "int":
-            require(_is_int(value), name, "an integer", value)
-        elif kind in ("float", "float | None"):
-            if value is None and kind == "float | None":
-                continue
-            require(_is_number(value), name, "a number" + (" or null" * (kind != "float")), value)
-            require(math.isfinite(value), name, "a finite number", value)
-        elif kind == "str":
-            require(isinstance(value, str), name, "a string", value)
-
-
-def _positive(obj, *names: str) -> None:
-    for n in names:
-        require(getattr(obj, n) > 0, f"{obj.PREFIX}{n}", "> 0", getattr(obj, n))
-
-
-def _at_least_zero(obj, *names: str) -> None:
-    for n in names:
-        require(getattr(obj, n) >= 0, f"{obj.PREFIX}{n}", ">= 0", getattr(obj, n))
-
-
-def _unit(obj, *names: str) -> None:
-    for n in names:
-        v = getattr(obj, n)
-        require(0.0 <= v <= 1.0, f"{obj.PREFIX}{n}", "in [0, 1]", v)
-
-
-def _one_of(obj, name: str, allowed) -> None:
-    v = getattr(obj, name)
-    require(v in allowed, f"{obj.PREFIX}{name}", f"one of {list(allowed)}", v)
-
-
-def _widths(obj, *names: str) -> None:
-    for n in names:
-        v = getattr(obj, n)
-        ok = isinstance(v, tuple | list) and len(v) > 0 and all(_is_int(w) and w > 0 for w in v)
-        require(ok, f"{obj.PREFIX}{n}", "a non-empty list of positive layer widths", v)
-        object.__setattr__(obj, n, tuple(v))
-
-
-def _steps(obj, per_iteration: int) -> None:
-    """total_steps within the int32 counters and at most MAX_ITERATIONS logged iterations."""
-    p = obj.PREFIX
-    require(obj.total_steps <= MAX_STEPS, f"{p}total_steps", f"<= {MAX_STEPS:,}", obj.total_steps)
-    require(
-        obj.total_steps // per_iteration <= MAX_ITERATIONS,
-        f"{p}total_steps",
-        f"at most {MAX_ITERATIONS:,} iterations of {per_iteration:,} steps",
-        obj.total_steps,
-    )
 
 
 @dataclass(frozen=True)
@@ -99,7 +32,7 @@ class EnvConfig:
     """Which task, which model, and how long an episode may last."""
 
     PREFIX = "env."
-    name: str = "hopper"  # hopper | halfcheetah | pointmass (a probe task for tests)
+    name: str = "hopper"  # hopper | halfcheetah | walker2d | ant | pointmass (a test probe)
     model: str = "gymnasium"  # gymnasium (its v4 model files) | brax (Brax's ports)
     episode_length: int = 1000  # time limit in steps (Gymnasium v4: 1000)
     solver_iterations: int = 0  # constraint-solver iterations; 0 keeps the model file's
@@ -395,16 +328,3 @@ def config_dict(run_cfg: RunConfig, algo_cfg) -> dict:
         "env": plain(run_cfg.env),
         **{k: getattr(run_cfg, k) for k in RUN_KEYS},
     }
-
-
-def field_comments(cls) -> dict[str, str]:
-    """Each field's trailing ``# comment`` in this file: what ``--help`` prints beside it."""
-    import inspect
-    import re
-
-    out = {}
-    for line in inspect.getsource(cls).splitlines():
-        m = re.match(r"\s+(\w+): [^=]+= .*?  # (.*)$", line)
-        if m:
-            out[m.group(1)] = m.group(2)
-    return out

@@ -159,7 +159,8 @@ def is_main_process() -> bool:
 
 def device_memory_bytes() -> int | None:
     """Memory the first device can hold, where the backend says (GPUs do); else host memory."""
-    stats = jax.devices()[0].memory_stats() if hasattr(jax.devices()[0], "memory_stats") else None
+    d = jax.local_devices()[0]  # another process's devices report nothing here
+    stats = d.memory_stats() if hasattr(d, "memory_stats") else None
     if stats and "bytes_limit" in stats:
         return int(stats["bytes_limit"])
     try:

@@ -10,8 +10,8 @@ import numpy as np
 
 from rlbench import results
 from rlbench.config import ConfigError, EnvConfig, PPOConfig, RunConfig, SACConfig
+from rlbench.launch import run_one
 from rlbench.parallel import SeedSharding
-from rlbench.run import run_one
 
 CFGS = {
     "ppo": PPOConfig(

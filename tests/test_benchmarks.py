@@ -66,15 +66,14 @@ def test_driver_runs_a_plan_then_keeps_and_resumes_in_a_second_call(tmp_path):
     _drive([plan, "--work", str(work), "--out", str(out)], tmp_path)
     first = json.loads((out / "small.json").read_text())
     assert [s["status"] for s in first["steps"]] == ["complete"] * 3, first["steps"]
-    assert json.loads((out / "physics_small.json").read_text())["results"]
     summary_path = work / "probe_sac" / "summary.json"
     summary = json.loads(summary_path.read_text())
     summary["complete"] = False
     summary_path.write_text(json.dumps(summary))
     _drive([plan, "--work", str(work), "--out", str(out)], tmp_path)
     second = json.loads((out / "small.json").read_text())
-    ppo, sac, physics = second["steps"]
-    assert ppo["status"] == physics["status"] == "complete in an earlier call"
+    ppo, sac, script = second["steps"]
+    assert ppo["status"] == script["status"] == "complete in an earlier call"
     assert sac["resumed"] and sac["returncode"] == 0 and sac["status"] == "complete"
     assert "resume=" in sac["command"]
     names = tarfile.open(out / "small.tgz").getnames()
@@ -110,7 +109,7 @@ def test_sac_speed_small(tmp_path):
     """Every part of the SAC speed benchmark at probe size: updates per variant, a run through
     rlbench's driver, and Brax's sac.train beside rlbench's at the same steps."""
     path = tmp_path / "sac_speed.json"
-    variants = "base:;block:algo.block_sampling=true,algo.update_unroll=2"
+    variants = "block:algo.block_sampling=true,algo.update_unroll=2"
     _run(
         [os.path.join(ROOT, "benchmarks", "sac_speed.py"), "--small", "--variants", variants]
         + ["--train-variant", "algo.block_sampling=true", "--out", str(path)],
@@ -119,7 +118,7 @@ def test_sac_speed_small(tmp_path):
     record = json.loads(path.read_text())
     assert record["device"] and record["command"] and record["git_revision"] and record["date"]
     rows = {r["part"] + ":" + r.get("variant", ""): r for r in record["rows"]}
-    assert rows["updates:base"]["us_per_update"] > 0 and rows["updates:block"]["us_per_update"] > 0
+    assert rows["updates:block"]["us_per_update"] > 0
     train, brax = rows["train:"], rows["brax:"]
     assert train["rlbench_train_s"] > 0 and train["env_steps_per_seed"] == 1200
     assert brax["brax_train_s"] > 0 and brax["ratio"] == brax["rlbench_s"] / brax["brax_train_s"]

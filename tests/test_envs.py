@@ -30,7 +30,14 @@ def x64():
 SOLVERS = {"default": (None, None), "4x8": (4, 8)}
 
 
-PARITY_CASES = [(n, s) for n in envs.STUDY_ENVS for s in SOLVERS] + [("walker2d", "default")]
+# the cap on HalfCheetah, whose contacts are the hardest to match; Hopper and Walker2d with the
+# model files' solver
+PARITY_CASES = [
+    ("hopper", "default"),
+    ("halfcheetah", "default"),
+    ("halfcheetah", "4x8"),
+    ("walker2d", "default"),
+]
 
 
 @pytest.mark.parametrize("name,solver", PARITY_CASES)
@@ -105,32 +112,36 @@ def test_hopper_termination_conditions(hopper):
     assert _hopper_done_after(hopper, lambda q: None, fast) == 1.0
 
 
-def test_halfcheetah_never_terminates_and_truncates_at_1000():
+def test_halfcheetah_truncates_at_1000_resets_fresh_and_vmaps_over_leading_axes():
+    """One compiled program, vmapped over a [2, 2] batch of environments: HalfCheetah never
+    terminates; the time limit cuts each episode after 1000 steps (truncated, not terminated);
+    the next state is a fresh random draw, while final_obs holds the transition's real
+    successor."""
     env = envs.TrainEnv(envs.make("halfcheetah"), episode_length=1000)
-    ts = jax.jit(env.reset)(jax.random.key(0))
+    keys = jax.random.split(jax.random.key(0), 4).reshape(2, 2)
 
-    def body(ts, _):
-        ts = env.step(ts, jnp.ones(env.action_size))
-        return ts, (ts.terminated, ts.truncated, ts.done_length)
+    def run(key):
+        ts0 = env.reset(key)
 
-    ts, (term, trunc, done_len) = jax.jit(lambda t: jax.lax.scan(body, t, None, 1001))(ts)
+        def body(ts, _):
+            nxt = env.step(ts, jnp.ones(env.action_size))
+            return nxt, (nxt.terminated, nxt.truncated, nxt.done_length, nxt.obs, nxt.final_obs)
+
+        ts, out = jax.lax.scan(body, ts0, None, 1001)
+        return ts0.obs, ts, out
+
+    first, ts, (term, trunc, done_len, obs, final_obs) = jax.jit(jax.vmap(jax.vmap(run)))(keys)
+    assert obs.shape == (2, 2, 1001, 17)
     assert float(term.sum()) == 0.0
-    np.testing.assert_array_equal(np.nonzero(np.asarray(trunc))[0], [999])
-    assert int(done_len[999]) == 1000
-    assert int(ts.episode_length) == 1  # one step into the next episode
-
-
-def test_auto_reset_draws_a_fresh_state():
-    env = envs.TrainEnv(envs.make("halfcheetah"), episode_length=1)
-    ts0 = jax.jit(env.reset)(jax.random.key(1))
-    step = jax.jit(env.step)
-    ts1 = step(ts0, jnp.zeros(6))
-    ts2 = step(ts1, jnp.zeros(6))
-    assert float(ts1.truncated) == 1.0 and float(ts2.truncated) == 1.0
-    starts = [np.asarray(t.obs) for t in (ts0, ts1, ts2)]
-    assert not np.allclose(starts[0], starts[1]) and not np.allclose(starts[1], starts[2])
-    # final_obs is the real successor, not the reset observation
-    assert not np.allclose(np.asarray(ts1.final_obs), starts[1])
+    for i in range(2):
+        for j in range(2):
+            np.testing.assert_array_equal(np.nonzero(np.asarray(trunc[i, j]))[0], [999])
+            assert int(done_len[i, j, 999]) == 1000
+            assert int(ts.episode_length[i, j]) == 1  # one step into the next episode
+            reset = np.asarray(obs[i, j, 999])  # the new episode's first observation
+            assert not np.allclose(reset, np.asarray(final_obs[i, j, 999]))
+            assert not np.allclose(reset, np.asarray(first[i, j]))  # a fresh draw, not a replay
+    assert not np.allclose(np.asarray(first[0, 0]), np.asarray(first[1, 1]))
 
 
 @pytest.mark.xdist_group("hopper_step")
@@ -145,14 +156,6 @@ def test_info_terms_add_up_to_reward(hopper):
     np.testing.assert_allclose(m["ctrl_cost"], 1e-3 * 3 * 0.25, rtol=1e-6)
     for key in envs.INFO_KEYS:
         assert key in m
-
-
-def test_vmap_over_leading_axes():
-    env = envs.make("halfcheetah")
-    keys = jax.random.split(jax.random.key(0), 6).reshape(2, 3)
-    states = jax.jit(jax.vmap(jax.vmap(env.reset)))(keys)
-    out = jax.jit(jax.vmap(jax.vmap(env.step)))(states, jnp.zeros((2, 3, 6)))
-    assert out.obs.shape == (2, 3, 17) and out.reward.shape == (2, 3)
 
 
 def test_bad_input_is_named():

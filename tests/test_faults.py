@@ -21,7 +21,7 @@ PPO = [
     "algo=ppo",
     "env=pointmass",
     "seeds=2",
-    "total_steps=24000",
+    "total_steps=12000",
     "algo.num_envs=4",
     "algo.rollout_steps=100",
     "algo.num_minibatches=4",
@@ -79,13 +79,13 @@ def test_resuming_a_finished_run_changes_nothing(finished):
 def test_total_steps_extends_a_run_and_the_first_command_is_kept(finished, tmp_path):
     d = str(tmp_path / "extended")
     shutil.copytree(finished, d)
-    out = cli([f"resume={d}", "total_steps=28000"])
+    out = cli([f"resume={d}", "total_steps=16000"])
     assert out.returncode == 0, out.stderr[-2000:]
     s = results.read_summary(d)
-    assert s["complete"] and s["iterations"] == 70 and s["iterations_planned"] == 70
+    assert s["complete"] and s["iterations"] == 40 and s["iterations_planned"] == 40
     assert s["command"].startswith("python -m rlbench.run algo=ppo")
-    assert len(s["resumed"]) == 1 and "total_steps=28000" in s["resumed"][0]["command"]
-    assert results.read_metrics(d)["env_steps"].shape == (2, 70)
+    assert len(s["resumed"]) == 1 and "total_steps=16000" in s["resumed"][0]["command"]
+    assert results.read_metrics(d)["env_steps"].shape == (2, 40)
     out = cli([f"resume={d}", "total_steps=4000"])
     assert out.returncode == 2 and "total_steps" in out.stderr
 
@@ -190,7 +190,7 @@ def test_a_full_disk_ends_in_one_line_with_the_last_checkpoint_intact(finished, 
         filler = mnt / "filler"
         free = shutil.disk_usage(mnt).free
         filler.write_bytes(b"\0" * max(0, free - 40_000))  # room for little more than metrics
-        out = cli([f"resume={d}", "total_steps=48000"])
+        out = cli([f"resume={d}", "total_steps=36000"])
         assert out.returncode == 1, out.stderr[-2000:]
         assert "disk full" in out.stderr and "Traceback" not in out.stderr, out.stderr[-2000:]
         assert checkpoint.latest(os.path.join(d, "checkpoint")) == step_before

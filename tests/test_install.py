@@ -88,7 +88,11 @@ def test_every_console_script_answers_help(installed, script, tmp_path):
     assert "rlbench" in (out.stdout + out.stderr).lower()
 
 
-def test_the_installed_package_runs_the_quick_job_outside_the_repository(installed, tmp_path):
+def test_the_installed_package_runs_the_main_job_outside_the_repository(installed, tmp_path):
+    """README's main job, the quick study, from the wheel in a directory that is not the
+    checkout; its report answers from its run files (tests/test_study.py checks how)."""
+    from tests.test_study import check_quick_study
+
     env_dir, _ = installed
     where = subprocess.run(
         [str(env_dir / "bin" / "python"), "-c", "import rlbench; print(rlbench.__file__)"],
@@ -99,13 +103,12 @@ def test_the_installed_package_runs_the_quick_job_outside_the_repository(install
     ).stdout
     assert str(env_dir) in where and ROOT not in where  # the wheel's copy, not the checkout
     out = subprocess.run(
-        [str(env_dir / "bin" / "rlbench-run"), "experiment=quick", "hydra.run.dir=run"],
+        [str(env_dir / "bin" / "rlbench-study"), "study=quick", "out_dir=studies"],
         capture_output=True,
         text=True,
         cwd=tmp_path,
         env=_env(),
-        timeout=900,
+        timeout=1500,
     )
     assert out.returncode == 0, out.stderr[-3000:]
-    for name in ("config.yaml", "metrics.csv", "summary.json", "policy.msgpack", "run.log"):
-        assert (tmp_path / "run" / name).exists(), name
+    check_quick_study(tmp_path / "studies")

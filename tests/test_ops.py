@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rlbench import ops
-from rlbench.algos.sac import alpha_loss, policy_distribution
+from rlbench.algos.sac_learner import alpha_loss, policy_distribution
 
 
 def numpy_gae(r, v, nv, term, trunc, gamma, lam):

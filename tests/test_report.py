@@ -1,54 +1,8 @@
-"""The report from tiny CPU runs, and a video of a few frames rendered on the CPU."""
-
-import os
-import subprocess
-import sys
+"""The report's pieces (the whole report of real runs is the quick study's, tests/test_study.py),
+and a video of a few frames rendered on the CPU."""
 
 import numpy as np
 import pytest
-
-from tests.test_run import run
-
-# SAC on the probe task at CPU size: 1,000 warm-up steps and 64-wide networks
-SMALL_SAC = ["total_steps=4000", "algo.warmup_steps=1000"]
-SMALL_SAC += ["algo.actor_hidden=[64,64]", "algo.critic_hidden=[64,64]"]
-
-# one worker builds the two runs once for both tests (pytest -n 2 --dist loadgroup)
-pytestmark = pytest.mark.xdist_group("report")
-
-
-@pytest.fixture(scope="module")
-def two_runs(tmp_path_factory):
-    dirs = []
-    for algo, extra in (("ppo", ["total_steps=4096"]), ("sac", SMALL_SAC)):
-        d = str(tmp_path_factory.mktemp(algo))
-        out = run([f"algo={algo}", "env=pointmass", "seeds=3", *extra], d)
-        assert out.returncode == 0, out.stderr[-2000:]
-        dirs.append(d)
-    return dirs
-
-
-def test_report_has_every_section(two_runs, tmp_path):
-    from rlbench.report import write_report
-
-    path = write_report(two_runs, str(tmp_path))
-    text = open(path).read()
-    for heading in (
-        "## Training curves",
-        "## Final returns",
-        "## Does SAC beat PPO?",
-        "## Compute cost",
-        "## Gaits",
-    ):
-        assert heading in text
-    assert "| ppo | pointmass | 3 |" in text and "| sac | pointmass | 3 |" in text
-    assert "SAC (" in text and ") > ppo (" in text and "IQM" in text
-    png = tmp_path / "curves_pointmass.png"
-    assert png.stat().st_size > 10_000
-    import matplotlib.image as mpimg
-
-    img = mpimg.imread(str(png))
-    assert img.std() > 0.01  # something was drawn
 
 
 def test_sparse_series_are_drawn_as_lines_through_their_values():
@@ -93,17 +47,6 @@ def test_video_of_a_few_frames_on_cpu(tmp_path):
     path = tmp_path / "mosaic.mp4"
     mediapy.write_video(str(path), video, fps=10, crf=CRF)
     assert len(mediapy.read_video(str(path))) == 4
-
-
-def test_report_cli(two_runs, tmp_path):
-    out = subprocess.run(
-        [sys.executable, "-m", "rlbench.report", *two_runs, "--out", str(tmp_path), "--no-gaits"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert out.returncode == 0, out.stderr[-2000:]
-    assert os.path.exists(tmp_path / "report.md")
 
 
 def _cost_run(steps: int, seconds: float) -> dict:

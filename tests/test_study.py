@@ -35,11 +35,10 @@ def only_study_dir(root):
     return d
 
 
-@pytest.mark.xdist_group("quick")
-def test_the_quick_study_answers_from_its_run_files(tmp_path):
-    out = study(["study=quick", f"out_dir={tmp_path / 'studies'}"], tmp_path)
-    assert out.returncode == 0, out.stderr[-3000:]
-    d = only_study_dir(tmp_path / "studies")
+def check_quick_study(root) -> None:
+    """The quick study under ``root`` (README's main job, run by tests/test_install.py from the
+    installed wheel): every section of its report, and its numbers against the run files."""
+    d = only_study_dir(root)
     text = open(os.path.join(d, "report.md")).read()
     for heading in (
         "## Training curves",

@@ -1,0 +1,276 @@
+"""Where hydra meets rlbench: the typed schema made from ``rlbench.config``'s dataclasses (so
+hydra itself refuses unknown keys and wrong types), ``--help`` generated from their fields and
+comments, composition of command lines, and every refusal as one line naming the field.
+
+The configuration files are the package ``rlbench.configs`` (the top-level ``configs/`` folder,
+shipped inside the wheel), so every command runs from an installed package too.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import sys
+import typing
+from typing import Any, Optional
+
+from rlbench import config as C
+
+CONFIG_MODULE = "rlbench.configs"
+CONFIG_PATH = "pkg://rlbench.configs"
+HYDRA_FLAGS = ("--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "--version")
+HYDRA_FLAGS += ("--shell-completion", "-sc", "--config-path", "-cp", "--config-name", "-cn")
+HYDRA_FLAGS += ("--config-dir", "-cd", "--resolve", "--package", "-p", "--run", "-r")
+
+
+class CommandLineError(ValueError):
+    """A command line that cannot run; the message is the one line the user sees."""
+
+
+def _schema_type(annotation: str):
+    return {
+        "int": int,
+        "float": float,
+        "bool": bool,
+        "str": str,
+        "tuple": list[int],
+        "float | None": Optional[float],  # noqa: UP045 - OmegaConf reads typing.Optional
+    }.get(annotation, Any)
+
+
+def schema_of(cls, name: str, extra=()) -> type:
+    """A hydra schema (a plain, mutable dataclass) with ``cls``'s fields, types and defaults."""
+    specs = list(extra)
+    for f in dataclasses.fields(cls):
+        if f.name == "env" or any(f.name == e[0] for e in extra):
+            continue
+        default = f.default
+        if isinstance(default, tuple):
+            specs.append(
+                (f.name, list[int], dataclasses.field(default_factory=lambda d=default: list(d)))
+            )
+        else:
+            specs.append((f.name, _schema_type(f.type), dataclasses.field(default=default)))
+    return dataclasses.make_dataclass(name, specs)
+
+
+@dataclasses.dataclass
+class PresetSchema:
+    name: Optional[str] = None  # noqa: UP045
+    algos: list[str] = dataclasses.field(default_factory=list)
+
+
+def register() -> None:
+    """Store the schemas and the help page in hydra's ConfigStore (idempotent)."""
+    from hydra.core.config_store import ConfigStore
+
+    cs = ConfigStore.instance()
+    total = dataclasses.field(default="${total_steps}")
+    cs.store(
+        group="algo",
+        name="ppo",
+        node=schema_of(
+            C.PPOConfig,
+            "ppo",
+            [("name", str, dataclasses.field(default="ppo")), ("total_steps", Any, total)],
+        ),
+    )
+    cs.store(
+        group="algo",
+        name="sac",
+        node=schema_of(
+            C.SACConfig,
+            "sac",
+            [("name", str, dataclasses.field(default="sac")), ("total_steps", Any, total)],
+        ),
+    )
+    cs.store(group="env", name="schema", node=schema_of(C.EnvConfig, "env"))
+    run_extra = [
+        ("total_steps", int, dataclasses.field(default=C.PPOConfig.total_steps)),
+        ("resume", Optional[str], dataclasses.field(default=None)),  # noqa: UP045
+        ("preset", PresetSchema, dataclasses.field(default_factory=PresetSchema)),
+        ("algo", Any, dataclasses.field(default=None)),
+        ("env", Any, dataclasses.field(default=None)),
+    ]
+    cs.store(name="run_schema", node=schema_of(C.RunConfig, "run", run_extra))
+    cs.store(group="hydra/help", name="rlbench", node={"template": help_text()})
+
+
+# -- help -----------------------------------------------------------------------------------------
+
+RUN_EXTRA_HELP = {
+    "total_steps": "environment steps per trial (sets algo.total_steps)",
+    "resume": "a run directory to continue from its checkpoint (total_steps= may extend it)",
+}
+
+
+def _options(cls, prefix: str, skip=()) -> list[str]:
+    comments = C.field_comments(cls)
+    lines = []
+    for f in dataclasses.fields(cls):
+        if f.name in skip or f.name == "env":
+            continue
+        default = list(f.default) if isinstance(f.default, tuple) else f.default
+        default = (
+            "null"
+            if default is None
+            else str(default).lower()
+            if isinstance(default, bool)
+            else default
+        )
+        lines.append(f"  {prefix}{f.name}={default}".ljust(34) + "  " + comments.get(f.name, ""))
+    return lines
+
+
+def help_text() -> str:
+    from rlbench.envs import ENV_NAMES
+
+    lines = [
+        "rlbench: PPO and SAC on MJX locomotion, every seed in one XLA program",
+        "",
+        "python -m rlbench.run [algo=...] [env=...] [experiment=PRESET] [key=value ...]",
+        "python -m rlbench.run -m algo=ppo,sac env=hopper,halfcheetah     (a sweep)",
+        "",
+        "Groups:",
+        f"  algo        {' | '.join(C.ALGOS)}",
+        f"  env         {' | '.join(ENV_NAMES)}",
+        "  experiment  paper_<algo>_<env> | tuned_<algo>_<env> | brax_sac_<env> | zoo_ppo_halfcheetah | quick",
+        "",
+        "Run options:",
+        *_options(C.RunConfig, "", skip=("algo",)),
+        *[f"  {k}=...".ljust(34) + "  " + v for k, v in RUN_EXTRA_HELP.items()],
+        "",
+        "Environment options (env.*):",
+        *_options(C.EnvConfig, "env."),
+        "",
+        "PPO options (algo=ppo, algo=ppo_base: variant=base, num_minibatches=1):",
+        *_options(C.PPOConfig, "algo."),
+        "",
+        "SAC options (algo=sac):",
+        *_options(C.SACConfig, "algo."),
+        "",
+        "This configuration:",
+        "",
+        "$CONFIG",
+    ]
+    return "\n".join(lines)
+
+
+# -- composing and checking command lines ----------------------------------------------------------
+
+
+def compose(overrides: list[str], with_hydra: bool = False):
+    """The composed config of ``overrides`` as hydra's ``rlbench.run`` composes it."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_module
+
+    with initialize_config_module(CONFIG_MODULE, version_base=None):
+        return hydra_compose("config", overrides=list(overrides), return_hydra_config=with_hydra)
+
+
+def as_dict(cfg) -> dict:
+    from omegaconf import OmegaConf
+
+    d = OmegaConf.to_container(cfg, resolve=True)
+    d.pop("hydra", None)
+    return d
+
+
+def build(overrides: list[str]):
+    """(RunConfig, algorithm config, resolved dict) of a command line, or CommandLineError."""
+    register()
+    preset_mismatch(overrides)
+    try:
+        d = as_dict(compose(overrides))
+        run_cfg, algo_cfg = C.build_configs(d)
+    except C.ConfigError as e:
+        raise CommandLineError(str(e)) from None
+    except Exception as e:  # noqa: BLE001 - hydra and OmegaConf raise many kinds
+        raise CommandLineError(one_line(e)) from None
+    return run_cfg, algo_cfg, d
+
+
+def preset_mismatch(overrides: list[str]) -> None:
+    """Refuse ``experiment=X algo=Y`` where preset X belongs to another algorithm, before its
+    options for that algorithm fail to compose as unknown keys of Y."""
+    import importlib.resources
+
+    import yaml
+
+    chosen = dict(o.split("=", 1) for o in overrides if o.startswith(("experiment=", "algo=")))
+    if "experiment" not in chosen or "algo" not in chosen:
+        return
+    path = importlib.resources.files(CONFIG_MODULE) / "experiment" / f"{chosen['experiment']}.yaml"
+    if not path.is_file():
+        return  # composition names the missing preset
+    algos = ((yaml.safe_load(path.read_text()) or {}).get("preset") or {}).get("algos") or []
+    if algos and chosen["algo"] not in algos:
+        raise CommandLineError(
+            f"experiment={chosen['experiment']} is a preset of algo={'|'.join(algos)}; got "
+            f"algo={chosen['algo']} (drop experiment= or pick its algorithm)"
+        )
+
+
+def one_line(e: BaseException) -> str:
+    """A hydra or OmegaConf composition error as one line naming the key."""
+    from omegaconf.errors import OmegaConfBaseException
+
+    chain = []
+    while e is not None and e not in chain:
+        chain.append(e)
+        e = e.__cause__ or e.__context__
+    for err in chain:
+        if isinstance(err, OmegaConfBaseException) and getattr(err, "full_key", None):
+            key, msg = err.full_key, str(err).splitlines()[0]
+            m = re.match(r"Key '(\w+)' not in '(\w+)'", msg)
+            if m:
+                return f"{key} is not an option{_allowed(m.group(2))}"
+            return f"{key}: {msg}"
+    text = str(chain[0])
+    m = re.search(
+        r"Could not find '([\w/]+)/(\w+)'.*?Available options in '[\w/]+':\n(.*?)(\n\S|$)",
+        text,
+        re.S,
+    )
+    if m:
+        options = ", ".join(o.strip() for o in m.group(3).split("\n") if o.strip())
+        return f"{m.group(1)}={m.group(2)} is not an option; available: {options}"
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    return "; ".join(lines[:2]) if lines else type(chain[0]).__name__
+
+
+def _allowed(schema: str) -> str:
+    """ "; allowed: [...]" for the schema hydra names (the dataclass made by ``schema_of``)."""
+    cls = {"ppo": C.PPOConfig, "sac": C.SACConfig, "env": C.EnvConfig, "run": C.RunConfig}
+    if schema not in cls:
+        return " (see --help)"
+    where = {"ppo": " of algo=ppo|ppo_base", "sac": " of algo=sac"}.get(schema, "")
+    names = [f.name for f in dataclasses.fields(cls[schema]) if f.name not in ("algo", "env")]
+    if schema == "run":
+        names += ["total_steps", "resume", "algo.*", "env.*"]
+    return f"{where}; allowed: {names}"
+
+
+def split_sweep(overrides: list[str]) -> list[list[str]]:
+    """The jobs of a ``-m`` command line: one override list per combination, as hydra's basic
+    sweeper makes them."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parsed = OverridesParser.create().parse_overrides(overrides)
+    return [job for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
+
+
+def task_overrides(argv: list[str]) -> list[str]:
+    """The overrides of a command line that configure the run (not hydra's own)."""
+    return [a for a in argv if not a.startswith("-") and not a.startswith(("hydra.", "hydra/"))]
+
+
+def first_line(e: BaseException) -> str:
+    lines = [ln for ln in str(e).splitlines() if ln.strip()]
+    return lines[0] if lines else type(e).__name__
+
+
+def fail(message: str, code: int = 2) -> typing.NoReturn:
+    print(f"rlbench: {message}", file=sys.stderr)
+    sys.exit(code)

@@ -1,0 +1,178 @@
+"""What a user sees while rlbench works: one header, a notice while XLA compiles (with the elapsed
+time), a progress line per chunk, one closing line; each also appended to the run's ``run.log``.
+And the start-up noise of dependencies that does not concern a user, filtered in rlbench's own
+entry points (``quiet``), never globally for other programs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import logging
+import os
+import sys
+import time
+import warnings
+
+CACHE_ENV = "RLBENCH_COMPILATION_CACHE"  # a directory, or "off"
+
+
+def quiet() -> None:
+    """Silence what dependencies print at import and start-up that says nothing to a user: the
+    MJX warp back-end's import failure (rlbench uses the JAX back-end), JAX's note about absent
+    TPU libraries, MuJoCo's and Gymnasium's deprecation warnings (rlbench keeps v4 semantics on
+    purpose), absl's INFO logging. Then turn on JAX's persistent compilation cache."""
+    os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "2")
+    try:  # gymnasium puts its own warning filter first when imported: ours go in front of it
+        import gymnasium  # noqa: F401
+    except ImportError:
+        pass
+    for pattern in (".*settotalmass.*", ".*is out of date.*", ".*v4 .*deprecated.*", ".*tpu.*"):
+        warnings.filterwarnings("ignore", message=pattern)
+    warnings.filterwarnings("ignore", category=DeprecationWarning)
+    logging.getLogger("jax._src.xla_bridge").setLevel(logging.ERROR)
+    logging.getLogger("absl").setLevel(logging.WARNING)
+    with contextlib.redirect_stdout(io.StringIO()) as out:
+        try:
+            import mujoco.mjx  # noqa: F401 - prints "Failed to import warp" where warp is absent
+        except ImportError:
+            pass
+    for line in out.getvalue().splitlines():
+        if "warp" not in line:
+            print(line)
+    try:
+        import mujoco
+
+        # the model files use a compiler attribute MuJoCo 4 deprecates; nothing a user can change
+        mujoco.set_mju_user_warning(
+            lambda msg: None if "settotalmass" in msg else print(f"MuJoCo: {msg}", file=sys.stderr)
+        )
+    except (ImportError, AttributeError):
+        pass
+    enable_compilation_cache()
+
+
+def cache_dir() -> str | None:
+    """Where compiled programs are kept between runs: $RLBENCH_COMPILATION_CACHE, JAX's own
+    $JAX_COMPILATION_CACHE_DIR, or ~/.cache/rlbench/xla; None where turned off."""
+    chosen = os.environ.get(CACHE_ENV) or os.environ.get("JAX_COMPILATION_CACHE_DIR")
+    if chosen == "off":
+        return None
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return chosen or os.path.join(base, "rlbench", "xla")
+
+
+def enable_compilation_cache() -> str | None:
+    import jax
+
+    path = cache_dir()
+    if path is None:
+        jax.config.update("jax_enable_compilation_cache", False)
+        return None
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError:
+        return None
+    jax.config.update("jax_compilation_cache_dir", path)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+    return path
+
+
+_cache_hits = [0]
+
+
+def _count_cache_hits(event: str, **_):
+    if event == "/jax/compilation_cache/cache_hits":
+        _cache_hits[0] += 1
+
+
+def _listen_for_cache_hits():
+    import jax
+
+    if not getattr(_listen_for_cache_hits, "done", False):
+        jax.monitoring.register_event_listener(_count_cache_hits)
+        _listen_for_cache_hits.done = True
+
+
+class Console:
+    """The run's console lines on stderr, each also appended to ``log_path`` (if given)."""
+
+    def __init__(self, log_path: str | None = None, prefix: str = "[rlbench] ", enabled=True):
+        self.log_path, self.prefix, self.enabled = log_path, prefix, enabled
+        self.tty = sys.stderr.isatty()
+        self._compile_start = None
+        self._hits_before = 0
+        self._last_wait_line = 0.0
+        self.suffix = lambda: ""  # appended to progress lines (a study's time left)
+
+    def _log(self, text: str) -> None:
+        if self.log_path and self.enabled:
+            with open(self.log_path, "a") as f:
+                f.write(time.strftime("%Y-%m-%d %H:%M:%S ") + text + "\n")
+
+    def line(self, text: str) -> None:
+        if not self.enabled:
+            return
+        end = "\n" if not self.tty else "\x1b[K\n"
+        print(("\r" if self.tty else "") + self.prefix + text, end=end, file=sys.stderr, flush=True)
+        self._log(text)
+
+    def header(self, run_cfg, algo_cfg, device: dict, run_dir: str) -> None:
+        """The run's first line; also what ``progress`` needs to know about the run."""
+        env = run_cfg.env
+        self.seeds, self.steps_per_iteration = run_cfg.seeds, algo_cfg.steps_per_iteration
+        self.total_iterations = algo_cfg.num_iterations
+        steps = algo_cfg.num_iterations * algo_cfg.steps_per_iteration
+        self.line(
+            f"{run_cfg.algo} on {env.name} ({env.model} model): {run_cfg.seeds} seeds x "
+            f"{steps:,} env steps on {device['seed_devices']} x {device['device_kind']} "
+            f"({device['platform']}); writing {run_dir}"
+        )
+
+    def compiling(self, elapsed: float | None = None) -> None:
+        """The notice while XLA compiles; called at the start, then every second."""
+        if elapsed is None:
+            _listen_for_cache_hits()
+            self._compile_start, self._hits_before = time.perf_counter(), _cache_hits[0]
+            where = cache_dir()
+            self.line(
+                "compiling (a configuration's first run compiles for minutes on a CPU; later "
+                + (f"runs load it from the cache in {where})" if where else "runs compile again)")
+            )
+            return
+        if self.tty:
+            print(
+                f"\r{self.prefix}compiling... {elapsed:.0f} s", end="", file=sys.stderr, flush=True
+            )
+        elif elapsed - self._last_wait_line >= 30:
+            self._last_wait_line = elapsed
+            self.line(f"compiling... {elapsed:.0f} s")
+
+    def compiled(self, seconds: float) -> None:
+        hit = _cache_hits[0] > self._hits_before
+        self._last_wait_line = 0.0
+        self.line(
+            f"{'loaded from the compilation cache' if hit else 'compiled'} in {seconds:.1f} s"
+        )
+
+    def progress(self, done: int, n: int, chunk_seconds: float) -> None:
+        """After a chunk that ended at iteration ``done``: the bar, steps, rate and the time left
+        at this process's own pace (a resumed run's recorded seconds include earlier processes',
+        which are not this pace)."""
+        total, spi = self.total_iterations, self.steps_per_iteration
+        rate = n * spi * self.seeds / max(chunk_seconds, 1e-9)
+        left = (total - done) * chunk_seconds / max(n, 1)
+        bar = "#" * int(30 * done / total)
+        self.line(
+            f"[{bar:<30}] iter {done}/{total} | {done * spi:,} steps/seed | {rate:,.0f} env "
+            f"steps/s | {left / 60:.1f} min left{self.suffix()}"
+        )
+
+    def finished(self, summary: dict, wall: dict) -> None:
+        mean, std = summary["final_return_mean"], summary["final_return_std"]
+        result = "every seed diverged" if mean is None else f"final return {mean:.1f} ± {std:.1f}"
+        self.line(
+            f"{result} over {summary['seeds']} seeds; "
+            f"{summary['env_steps_per_second']:,.0f} env steps/s; "
+            f"compile {wall['compile_seconds']:.1f} s, run {wall['run_seconds']:.1f} s"
+        )

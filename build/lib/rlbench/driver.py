@@ -1,0 +1,351 @@
+"""The driver: trains every seed of one configuration in one compiled program, chunk after chunk,
+and hands each chunk to its sinks (console, metrics.csv, TensorBoard, checkpoints), in the spirit
+of Brax's ``progress_fn``. ``execute`` is what ``rlbench.run`` and ``rlbench.study`` call.
+
+Compiling and running happen in a worker thread while the main thread waits, so that Ctrl-C or
+SIGTERM is seen at once, even during a long compile: the first asks the run to stop after the
+chunk in flight (everything written), a second aborts at once (the last checkpoint intact).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import contextlib
+import dataclasses
+import math
+import os
+import signal
+import sys
+import time
+
+from rlbench import checkpoint, results
+from rlbench.config import ALGORITHMS, ConfigError, config_dict
+
+
+@dataclasses.dataclass
+class RunRecord:
+    """Where a run stands: the metrics so far (``[seed, iteration]`` arrays), the next iteration,
+    and its compile and run seconds (a resumed run's include the earlier processes')."""
+
+    metrics: dict
+    start: int
+    wall: dict
+
+
+def auto_chunk(iterations: int, chunks: int = 20) -> int:
+    """Iterations per compiled chunk where ``chunk_iterations=0``: the longest that divides
+    ``iterations`` into ``chunks`` to ``4 * chunks`` equal chunks, so that every chunk is one
+    compiled program (a shorter last chunk is a second program: ~55 s of compiling for study PPO
+    on an H200) and a stop request waits no longer than with ``chunks`` chunks;
+    ``ceil(iterations / chunks)`` where no divisor fits."""
+    for count in range(chunks, 4 * chunks + 1):
+        if iterations % count == 0:
+            return iterations // count
+    return max(1, math.ceil(iterations / chunks))
+
+
+class StopFlag:
+    """Ctrl-C or SIGTERM: finish the chunk in flight, write everything, then stop; a second one
+    aborts at once (exit 130) without waiting for the compiler or the chunk."""
+
+    def __init__(self, say):
+        self.stop = False
+        self._say = say
+
+    def __call__(self, signum, frame):
+        if self.stop:
+            self._say("aborted; the files already written and the last checkpoint are intact")
+            sys.stderr.flush()
+            os._exit(130)
+        self.stop = True
+        self._say("stop requested: ending after the chunk in flight (again to abort at once)")
+
+
+@contextlib.contextmanager
+def stop_requests(say):
+    """A ``StopFlag`` for SIGINT and SIGTERM while the block runs, the old handlers restored."""
+    flag = StopFlag(say)
+    old = {s: signal.signal(s, flag) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield flag
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+
+
+def wait_for(fn, *args, on_wait=None, every: float = 1.0):
+    """``fn(*args)`` in a worker thread, the main thread waiting in short, interruptible steps
+    (signal handlers run between them); ``on_wait(seconds)`` every ``every`` seconds."""
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        future, t0 = pool.submit(fn, *args), time.perf_counter()
+        while True:
+            try:
+                return future.result(timeout=every)
+            except concurrent.futures.TimeoutError:
+                if on_wait is not None:
+                    on_wait(time.perf_counter() - t0)
+
+
+class Chunks:
+    """One compiled program per chunk length (every chunk but perhaps the last has the same
+    length), compiled ahead of its first call with its seconds added to ``wall``."""
+
+    def __init__(self, placement, algo, algo_cfg, env, wall: dict, console):
+        from rlbench import training
+        from rlbench.parallel import over_seeds
+
+        self._jit = lambda n: placement.jit(
+            over_seeds(training.make_chunk(algo, algo_cfg, env, n)), num_shared=1, donate=True
+        )
+        self._compiled = {}
+        self._wall = wall
+        self._console = console
+
+    def compile(self, state, n: int):
+        if n not in self._compiled:
+            t0 = time.perf_counter()
+            self._console.compiling()
+            lowered = self._jit(n).lower(state, 0)
+            self._compiled[n] = wait_for(lowered.compile, on_wait=self._console.compiling)
+            spent = time.perf_counter() - t0
+            self._wall["compile_seconds"] += spent
+            self._console.compiled(spent)
+
+    def __call__(self, state, start: int, n: int):
+        """Run iterations ``start .. start + n`` -> (state, host metrics ``[seed, n]``, seconds)."""
+        import jax
+
+        from rlbench.parallel import to_host
+
+        self.compile(state, n)
+        t0 = time.perf_counter()
+        state, m = wait_for(lambda: jax.block_until_ready(self._compiled[n](state, start)))
+        return state, to_host(m), time.perf_counter() - t0
+
+
+def check_memory(run_cfg, algo, algo_cfg, env, num_devices: int) -> None:
+    """Refuse, before anything is allocated, a run whose state and working arrays would not fit
+    in 90% of one device's memory (host memory for CPUs), naming what to reduce."""
+    from rlbench.parallel import device_memory_bytes
+
+    have = device_memory_bytes()
+    if have is None:
+        return
+    per_seed = algo.memory_bytes(algo_cfg, env)
+    per_device = run_cfg.seeds // num_devices
+    if per_seed * per_device > 0.9 * have:
+        sizes = "algo.num_envs, algo.buffer_size" if run_cfg.algo == "sac" else "algo.num_envs"
+        raise ConfigError(
+            f"seeds={run_cfg.seeds} needs about {per_seed * per_device / 2**30:,.1f} GiB per "
+            f"device ({per_seed / 2**20:,.1f} MiB per seed, {per_device} seeds on each of "
+            f"{num_devices}) but a device has {have / 2**30:.1f} GiB; at most "
+            f"{int(0.9 * have // per_seed)} seeds per device fit (or reduce {sizes})"
+        )
+
+
+@dataclasses.dataclass
+class Prepared:
+    """What a run needs besides its directory, built and checked before the directory is
+    claimed: the devices its seeds go to, its algorithm module and environment."""
+
+    placement: object
+    algo: object
+    env: object
+
+
+def prepare(run_cfg, algo_cfg, devices: list | None = None) -> Prepared:
+    """Devices, algorithm and environment of a run, refused (ConfigError) where the seeds do not
+    divide over the devices or would not fit in their memory. ``devices``: exactly these devices
+    instead of ``run_cfg.devices``."""
+    from rlbench import envs
+    from rlbench.parallel import SeedSharding
+
+    try:
+        placement = SeedSharding.create(run_cfg.devices, run_cfg.seeds, only=devices)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    algo = ALGORITHMS[run_cfg.algo].load()
+    env = envs.from_config(run_cfg.env)
+    check_memory(run_cfg, algo, algo_cfg, env, placement.num_devices)
+    return Prepared(placement, algo, env)
+
+
+def execute(
+    run_cfg,
+    algo_cfg,
+    run_dir: str,
+    console,
+    resume: bool = False,
+    command: str = "",
+    flag: StopFlag | None = None,
+    prepared: Prepared | None = None,
+) -> dict:
+    """Train every seed of one configuration into ``run_dir`` (claimed by the caller) and write
+    its files; ``resume`` continues from its checkpoint where it has one. ``flag``: a stop flag
+    the caller installed (a study's, shared by its runs); else one is installed for the run.
+    ``prepared``: from ``prepare`` (built here if not given). -> the summary ({} when stopped
+    before its first chunk)."""
+    prepared = prepared or prepare(run_cfg, algo_cfg)
+    if flag is None:
+        with stop_requests(console.line) as own:
+            return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, own, prepared)
+    return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared)
+
+
+def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared) -> dict:
+    import jax
+
+    from rlbench import provenance
+    from rlbench.parallel import is_main_process, over_seeds, seed_keys
+
+    placement, algo, env = prepared.placement, prepared.algo, prepared.env
+    main_process = is_main_process()
+    device = {**provenance.device_summary(), "seed_devices": placement.num_devices}
+    device["device_kind"] = placement.mesh.devices.flat[0].device_kind
+    console.header(run_cfg, algo_cfg, device, run_dir)
+    config_text = results.config_yaml(config_dict(run_cfg, algo_cfg))
+    keys = seed_keys(run_cfg.seed, run_cfg.seeds)
+    ckpt_dir = os.path.join(run_dir, "checkpoint")
+    record = RunRecord({}, 0, {"compile_seconds": 0.0, "run_seconds": 0.0})
+    if resume and checkpoint.exists(ckpt_dir):
+        like = jax.eval_shape(over_seeds(lambda k: algo.init(algo_cfg, env, k)), keys)
+        checkpoint.check(ckpt_dir, like, _without_total(config_text))
+        state, record.metrics, record.start, record.wall = checkpoint.restore(ckpt_dir, like)
+        state = placement.put(state)
+        console.line(f"resumed at iteration {record.start}/{algo_cfg.num_iterations}")
+    else:
+        if resume:
+            console.line("no checkpoint yet: starting from the beginning")
+        if main_process and not resume:
+            results.write_config(run_dir, config_text, command)
+        init = placement.jit(over_seeds(lambda k: algo.init(algo_cfg, env, k)))
+        state = wait_for(init, placement.put(keys))
+    chunks = Chunks(placement, algo, algo_cfg, env, record.wall, console)
+    sinks = Sinks(run_dir, run_cfg, algo, main_process, _without_total(config_text), console)
+    try:
+        train_chunks(state, record, chunks, sinks, flag, run_cfg, algo_cfg)
+    finally:
+        sinks.close()
+    if not record.metrics:
+        console.line(f"stopped before the first chunk; resume={run_dir} starts it")
+        return {}
+    summary = {
+        "algo": run_cfg.algo,
+        "env": run_cfg.env.name,
+        "env_model": run_cfg.env.model,
+        "seeds": run_cfg.seeds,
+        **results.summarize(
+            record.metrics,
+            record.start,
+            algo_cfg.num_iterations,
+            algo_cfg.steps_per_iteration,
+            record.wall,
+        ),
+        "device": device,
+        "versions": provenance.versions(),
+        "git_revision": provenance.git_revision(),
+        "date": provenance.now(),
+        **results.commands(run_dir, command, resume),
+    }
+    if main_process:
+        results.write_json(os.path.join(run_dir, "summary.json"), summary)
+    console.finished(summary, record.wall)
+    return summary
+
+
+def _without_total(config_text: str) -> str:
+    """The config a checkpoint must match: raising total_steps (extending a run) is allowed."""
+    return "\n".join(ln for ln in config_text.splitlines() if not ln.startswith("  total_steps:"))
+
+
+def train_chunks(state, record: RunRecord, chunks: Chunks, sinks, flag, run_cfg, algo_cfg) -> None:
+    """The chunk loop: run, record and write chunks until the last iteration or a stop request,
+    updating ``record`` in place (the state is donated chunk to chunk and not returned)."""
+    import numpy as np
+
+    total = algo_cfg.num_iterations
+    chunk = run_cfg.chunk_iterations or auto_chunk(total)
+    chunks_done = 0
+    while record.start < total and not flag.stop:
+        n = min(chunk, total - record.start)
+        chunks.compile(state, n)
+        if flag.stop:
+            break
+        state, m, spent = chunks(state, record.start, n)
+        # wall-clock at the end of each iteration, spread evenly over the chunk
+        m["wall_seconds"] = np.broadcast_to(
+            record.wall["run_seconds"] + spent * np.arange(1, n + 1) / n, m["env_steps"].shape
+        ).copy()
+        record.wall["run_seconds"] += spent
+        record.metrics = {
+            k: np.concatenate([record.metrics[k], v], 1) if k in record.metrics else v
+            for k, v in m.items()
+        }
+        record.start += n
+        chunks_done += 1
+        final = record.start >= total or flag.stop
+        sinks.after_chunk(state, record, m, n, spent, chunks_done, final)
+
+
+class Sinks:
+    """Where a chunk's results go: the console, metrics.csv, TensorBoard and, every
+    ``checkpoint_every`` chunks, on a stop request and at the end, the checkpoint and
+    ``policy.msgpack``. Only the main process writes files; every process takes part in a
+    checkpoint."""
+
+    def __init__(self, run_dir, run_cfg, algo, main_process: bool, config_text: str, console):
+        self.run_dir, self.run_cfg, self.algo = run_dir, run_cfg, algo
+        self.main_process, self.config_text, self.console = main_process, config_text, console
+        self.tb = TensorBoard(run_dir, run_cfg.seeds if main_process else 0)
+
+    def after_chunk(self, state, record: RunRecord, m: dict, n: int, spent: float, done, final):
+        from rlbench.parallel import to_host
+
+        self.tb.add(m)
+        if self.main_process:
+            self.console.progress(record.start, n, spent)
+            results.atomic_write(
+                os.path.join(self.run_dir, "metrics.csv"),
+                results.metrics_csv(results.mask_diverged(record.metrics)),
+            )
+        every = self.run_cfg.checkpoint_every
+        if final or (every and done % every == 0):
+            ckpt = os.path.join(self.run_dir, "checkpoint")
+            checkpoint.save(
+                ckpt, state, record.metrics, record.start, record.wall, self.config_text
+            )
+            policy = to_host(self.algo.policy_of(state))  # collective: every process
+            if self.main_process:
+                results.write_policy(self.run_dir, policy)
+
+    def close(self):
+        self.tb.close()
+
+
+class TensorBoard:
+    """One TensorBoard run per seed under tb/seed_<i>, x axis = environment steps."""
+
+    def __init__(self, run_dir: str, seeds: int):
+        try:
+            from tensorboardX import SummaryWriter
+        except ImportError:  # optional at run time; results never depend on it
+            self.writers = []
+            return
+        self.writers = [
+            SummaryWriter(os.path.join(run_dir, "tb", f"seed_{i}")) for i in range(seeds)
+        ]
+
+    def add(self, m: dict):
+        import numpy as np
+
+        for s, w in enumerate(self.writers):
+            for i in range(np.asarray(m["env_steps"]).shape[1]):
+                step = int(m["env_steps"][s, i])
+                for k, v in m.items():
+                    x = float(v[s, i])
+                    if np.isfinite(x):
+                        w.add_scalar(k, x, step)
+
+    def close(self):
+        for w in self.writers:
+            w.close()

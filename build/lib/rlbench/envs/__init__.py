@@ -1,0 +1,88 @@
+"""Environments: Gymnasium-v4 Hopper and HalfCheetah on MJX, and Brax's ports for comparison.
+
+The names below are plain data, so that checking a configuration imports neither JAX nor MuJoCo;
+the environment classes are imported when first used.
+"""
+
+from __future__ import annotations
+
+STUDY_ENVS = ("hopper", "halfcheetah")  # the study's two tasks
+SUITE_ENVS = (*STUDY_ENVS, "walker2d", "ant")  # the locomotion suite public tables report
+ENV_NAMES = (*SUITE_ENVS, "pointmass")  # pointmass: a tiny probe task for fast tests
+MODELS = ("gymnasium", "brax")
+GYMNASIUM_IDS = {
+    "hopper": "Hopper-v4",
+    "halfcheetah": "HalfCheetah-v4",
+    "walker2d": "Walker2d-v4",
+    "ant": "Ant-v4",
+}
+
+_LAZY = {
+    "TimeStep": "rlbench.envs.wrappers",
+    "TrainEnv": "rlbench.envs.wrappers",
+    "INFO_KEYS": "rlbench.envs.locomotion",
+    "MjxLocomotion": "rlbench.envs.locomotion",
+    "BraxModelEnv": "rlbench.envs.locomotion",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'rlbench.envs' has no attribute {name!r}")
+
+
+def make(
+    name: str,
+    model: str = "gymnasium",
+    solver_iterations: int | None = None,
+    ls_iterations: int | None = None,
+):
+    """An unbatched environment by name: ``hopper`` or ``halfcheetah``; model ``gymnasium`` or ``brax``."""
+    if name not in ENV_NAMES:
+        raise ValueError(f"env.name must be one of {list(ENV_NAMES)}, got {name!r}")
+    if model not in MODELS:
+        raise ValueError(f"env.model must be one of {list(MODELS)}, got {model!r}")
+    if name == "pointmass":
+        from rlbench.envs.probe import PointMass
+
+        return PointMass()
+    from rlbench.envs import locomotion
+
+    if model == "brax":
+        return locomotion.BraxModelEnv(name)
+    return locomotion.MjxLocomotion(locomotion.SPECS[name], solver_iterations, ls_iterations)
+
+
+def from_config(env_cfg):
+    """An ``EnvConfig`` -> its training environment (``TrainEnv``): the model, its solver settings
+    (0 keeps the model file's) and the time limit."""
+    from rlbench.envs.wrappers import TrainEnv
+
+    return TrainEnv(
+        make(
+            env_cfg.name,
+            env_cfg.model,
+            env_cfg.solver_iterations or None,
+            env_cfg.ls_iterations or None,
+        ),
+        env_cfg.episode_length,
+    )
+
+
+__all__ = [
+    "ENV_NAMES",
+    "STUDY_ENVS",
+    "SUITE_ENVS",
+    "GYMNASIUM_IDS",
+    "INFO_KEYS",
+    "MODELS",
+    "MjxLocomotion",
+    "BraxModelEnv",
+    "TimeStep",
+    "TrainEnv",
+    "from_config",
+    "make",
+]

@@ -1,0 +1,339 @@
+"""Gymnasium's Hopper-v4, HalfCheetah-v4, Walker2d-v4 and Ant-v4 on MuJoCo-MJX.
+
+The model files are the ones the installed gymnasium package ships (never copied), and every number
+below mirrors gymnasium/envs/mujoco/{hopper,half_cheetah,walker2d,ant}_v4.py: frame skip, reward
+weights, healthy checks, reset noise and observation layout (Ant-v4 without its contact forces,
+as v4's default leaves them out). Each environment is a single, unbatched instance with pure
+``reset(key)`` and ``step(state, action)``; batching is ``jax.vmap``. The class follows Brax's ``Env``
+interface (state is ``brax.envs.base.State`` holding an ``mjx.Data``), so Brax's trainers can drive it.
+
+Time limits and auto-reset are not here: see ``rlbench.envs.wrappers``. ``done`` is termination only.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import mujoco
+from brax.envs.base import Env, State
+from mujoco import mjx
+
+from rlbench.envs import cpu_lapack
+
+INFO_KEYS = (
+    "forward_reward",
+    "ctrl_cost",
+    "healthy_reward",
+    "x_position",
+    "x_velocity",
+    "torso_height",
+    "torso_angle",
+)
+
+
+def gymnasium_asset(filename: str) -> str:
+    """Path of a model file inside the installed gymnasium package."""
+    import gymnasium
+
+    path = os.path.join(os.path.dirname(gymnasium.__file__), "envs", "mujoco", "assets", filename)
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"gymnasium does not ship {filename!r} (looked at {path})")
+    return path
+
+
+@dataclass(frozen=True)
+class LocomotionSpec:
+    """Everything that tells the v4 locomotion tasks apart."""
+
+    xml: str
+    frame_skip: int
+    ctrl_cost_weight: float
+    reset_noise_scale: float
+    qvel_noise: str  # "uniform" (Hopper, Walker2d) or "normal" (HalfCheetah, Ant), as gymnasium
+    obs_qvel_clip: float | None  # Hopper and Walker2d clip observed velocities to [-10, 10]
+    healthy_reward: float
+    terminate_when_unhealthy: bool
+    healthy_state_range: tuple[float, float] | None = (-100.0, 100.0)  # qpos, qvel [2:]; Hopper
+    healthy_z_range: tuple[float, float] = (0.7, float("inf"))
+    healthy_angle_range: tuple[float, float] | None = (-0.2, 0.2)  # qpos[2]; None: no check
+    forward_reward_weight: float = 1.0
+    obs_skip_qpos: int = 1  # leading qpos left out of the observation: x (Ant: x and y)
+    z_index: int = 1  # qpos index of the torso height (Ant's free joint: 2)
+    # Ant: its z range includes its bounds and the whole state must be finite
+    healthy_inclusive: bool = False
+    planar: bool = True  # the torso angle is qpos[2]; else (Ant) the tilt of its up axis
+    # Ant's forward velocity is its torso body's, read from xpos as gymnasium reads it (the
+    # positions of the last substep's forward pass); the planar bodies' is qpos[0]'s
+    x_from_torso: bool = False
+
+
+HOPPER_V4 = LocomotionSpec(
+    xml="hopper.xml",
+    frame_skip=4,
+    ctrl_cost_weight=1e-3,
+    reset_noise_scale=5e-3,
+    qvel_noise="uniform",
+    obs_qvel_clip=10.0,
+    healthy_reward=1.0,
+    terminate_when_unhealthy=True,
+)
+
+HALFCHEETAH_V4 = LocomotionSpec(
+    xml="half_cheetah.xml",
+    frame_skip=5,
+    ctrl_cost_weight=0.1,
+    reset_noise_scale=0.1,
+    qvel_noise="normal",
+    obs_qvel_clip=None,
+    healthy_reward=0.0,
+    terminate_when_unhealthy=False,
+)
+
+WALKER2D_V4 = LocomotionSpec(
+    xml="walker2d.xml",
+    frame_skip=4,
+    ctrl_cost_weight=1e-3,
+    reset_noise_scale=5e-3,
+    qvel_noise="uniform",
+    obs_qvel_clip=10.0,
+    healthy_reward=1.0,
+    terminate_when_unhealthy=True,
+    healthy_state_range=None,
+    healthy_z_range=(0.8, 2.0),
+    healthy_angle_range=(-1.0, 1.0),
+)
+
+ANT_V4 = LocomotionSpec(
+    xml="ant.xml",
+    frame_skip=5,
+    ctrl_cost_weight=0.5,
+    reset_noise_scale=0.1,
+    qvel_noise="normal",
+    obs_qvel_clip=None,
+    healthy_reward=1.0,
+    terminate_when_unhealthy=True,
+    healthy_state_range=None,
+    healthy_z_range=(0.2, 1.0),
+    healthy_angle_range=None,
+    obs_skip_qpos=2,
+    z_index=2,
+    healthy_inclusive=True,
+    planar=False,
+    x_from_torso=True,
+)
+
+SPECS = {"hopper": HOPPER_V4, "halfcheetah": HALFCHEETAH_V4, "walker2d": WALKER2D_V4, "ant": ANT_V4}
+
+
+class MjxLocomotion(Env):
+    """One Gymnasium-v4 locomotion task on MJX.
+
+    Args:
+      spec: the task's constants.
+      solver_iterations / ls_iterations: optional overrides of the model's constraint-solver settings
+        (None keeps the model file's values, which is what parity with Gymnasium needs).
+    """
+
+    def __init__(
+        self,
+        spec: LocomotionSpec,
+        solver_iterations: int | None = None,
+        ls_iterations: int | None = None,
+    ):
+        cpu_lapack.install()  # before anything lowers: jaxlib 0.10 CPU LAPACK can deadlock
+        self.spec = spec
+        mj_model = mujoco.MjModel.from_xml_path(gymnasium_asset(spec.xml))
+        if solver_iterations is not None:
+            mj_model.opt.iterations = solver_iterations
+        if ls_iterations is not None:
+            mj_model.opt.ls_iterations = ls_iterations
+        self.mj_model = mj_model
+        self.sys = mjx.put_model(mj_model)
+        self.init_qpos = jnp.asarray(mj_model.qpos0)
+        self.init_qvel = jnp.zeros(mj_model.nv)
+        self.torso_id = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        self.dt = mj_model.opt.timestep * spec.frame_skip
+
+    # -- Brax Env interface -------------------------------------------------------------------
+    @property
+    def observation_size(self) -> int:
+        return self.mj_model.nq - self.spec.obs_skip_qpos + self.mj_model.nv
+
+    @property
+    def action_size(self) -> int:
+        return self.mj_model.nu
+
+    @property
+    def backend(self) -> str:
+        return "mjx"
+
+    def reset(self, rng: jax.Array) -> State:
+        """rng: key -> State with obs [obs_size]. Noise drawn as gymnasium's reset_model draws it."""
+        nq, nv = self.mj_model.nq, self.mj_model.nv
+        noise = self.spec.reset_noise_scale
+        k_pos, k_vel = jax.random.split(rng)
+        qpos = self.init_qpos + jax.random.uniform(k_pos, (nq,), minval=-noise, maxval=noise)
+        if self.spec.qvel_noise == "uniform":
+            qvel = self.init_qvel + jax.random.uniform(k_vel, (nv,), minval=-noise, maxval=noise)
+        else:
+            qvel = self.init_qvel + noise * jax.random.normal(k_vel, (nv,))
+        return self.reset_to(qpos, qvel)
+
+    def reset_to(self, qpos: jax.Array, qvel: jax.Array) -> State:
+        """State at the given joint positions [nq] and velocities [nv] (gymnasium's set_state)."""
+        data = mjx.make_data(self.sys).replace(qpos=qpos, qvel=qvel)
+        data = mjx.forward(self.sys, data)
+        zero = jnp.zeros((), dtype=qpos.dtype)
+        metrics = {k: zero for k in INFO_KEYS}
+        metrics.update(self._pose(data))
+        if self.spec.planar:
+            obs = self._obs(data)
+        else:  # MJX normalises a free joint's quaternion in qpos; gymnasium observes it as set
+            obs = self._obs(data.replace(qpos=qpos))
+        return State(data, obs, zero, zero, metrics, {})
+
+    def step(self, state: State, action: jax.Array) -> State:
+        """State, action [action_size] -> next State; ``done`` is 1.0 on termination only."""
+        if action.shape != (self.action_size,):
+            raise ValueError(
+                f"action must have shape ({self.action_size},) for this environment (vmap for a "
+                f"batch); got {action.shape}"
+            )
+        data0 = state.pipeline_state
+        data = data0.replace(ctrl=action.astype(data0.ctrl.dtype))
+        data = jax.lax.fori_loop(0, self.spec.frame_skip, lambda _, d: mjx.step(self.sys, d), data)
+
+        if self.spec.x_from_torso:
+            x_velocity = (data.xpos[self.torso_id, 0] - data0.xpos[self.torso_id, 0]) / self.dt
+        else:
+            x_velocity = (data.qpos[0] - data0.qpos[0]) / self.dt
+        forward_reward = self.spec.forward_reward_weight * x_velocity
+        ctrl_cost = self.spec.ctrl_cost_weight * jnp.sum(jnp.square(action))
+        healthy = self._is_healthy(data)
+        # gymnasium: float(is_healthy or terminate_when_unhealthy) * healthy_reward
+        healthy_reward = jnp.where(
+            healthy | self.spec.terminate_when_unhealthy, self.spec.healthy_reward, 0.0
+        ).astype(forward_reward.dtype)
+        reward = forward_reward + healthy_reward - ctrl_cost
+        if self.spec.terminate_when_unhealthy:
+            done = 1.0 - healthy.astype(reward.dtype)
+        else:
+            done = jnp.zeros_like(reward)
+        metrics = {
+            "forward_reward": forward_reward,
+            "ctrl_cost": ctrl_cost,
+            "healthy_reward": healthy_reward,
+            "x_velocity": x_velocity,
+            **self._pose(data),
+        }
+        # merged, so keys a wrapper keeps in metrics (Brax's training wrappers add some) survive
+        return state.replace(
+            pipeline_state=data,
+            obs=self._obs(data),
+            reward=reward,
+            done=done,
+            metrics={**state.metrics, **metrics},
+        )
+
+    # -- pieces --------------------------------------------------------------------------------
+    def _obs(self, data: mjx.Data) -> jax.Array:
+        qvel = data.qvel
+        if self.spec.obs_qvel_clip is not None:
+            qvel = jnp.clip(qvel, -self.spec.obs_qvel_clip, self.spec.obs_qvel_clip)
+        return jnp.concatenate([data.qpos[self.spec.obs_skip_qpos :], qvel])
+
+    def _pose(self, data: mjx.Data) -> dict[str, jax.Array]:
+        return {
+            "x_position": data.qpos[0],
+            "torso_height": data.xpos[self.torso_id, 2],
+            "torso_angle": data.qpos[2] if self.spec.planar else torso_tilt(data.qpos[3:7]),
+        }
+
+    def _is_healthy(self, data: mjx.Data) -> jax.Array:
+        s = self.spec
+        z, lo, hi = data.qpos[s.z_index], *s.healthy_z_range
+        state = jnp.concatenate([data.qpos, data.qvel])
+        healthy = jnp.bool_(True)
+        if s.healthy_state_range is not None:
+            low, high = s.healthy_state_range
+            healthy = healthy & jnp.all((low < state[2:]) & (state[2:] < high))
+        if s.healthy_inclusive:
+            healthy = healthy & jnp.all(jnp.isfinite(state)) & (lo <= z) & (z <= hi)
+        else:
+            healthy = healthy & (lo < z) & (z < hi)
+        if s.healthy_angle_range is not None:
+            angle, (low, high) = data.qpos[2], s.healthy_angle_range
+            healthy = healthy & (low < angle) & (angle < high)
+        return healthy
+
+
+def torso_tilt(quat: jax.Array) -> jax.Array:
+    """The angle (rad) between a free body's up axis and the world's, from its orientation
+    quaternion (w, x, y, z): 0 upright, pi upside down."""
+    w, x, y, z = quat
+    up_z = 1.0 - 2.0 * (x * x + y * y)
+    return jnp.arccos(jnp.clip(up_z, -1.0, 1.0))
+
+
+class BraxModelEnv(Env):
+    """Brax's own port of a task (``brax.envs.get_environment(name, backend='mjx')``), for comparison.
+
+    Adds the same per-step metrics as ``MjxLocomotion`` so that analysis code reads either one.
+    """
+
+    _TERMS = {
+        "hopper": ("reward_forward", "reward_ctrl", "reward_healthy"),
+        "halfcheetah": ("reward_run", "reward_ctrl", None),
+        "walker2d": ("reward_forward", "reward_ctrl", "reward_healthy"),
+        "ant": ("reward_forward", "reward_ctrl", "reward_survive"),
+    }
+
+    def __init__(self, name: str):
+        from brax import envs as brax_envs
+
+        cpu_lapack.install()
+        self.name = name
+        self.inner = brax_envs.get_environment(name, backend="mjx")
+        self.dt = float(self.inner.dt)
+        mj_model = self.inner.sys.mj_model
+        self.mj_model = mj_model
+        self.torso_id = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_BODY, "torso")
+
+    @property
+    def observation_size(self) -> int:
+        return self.inner.observation_size
+
+    @property
+    def action_size(self) -> int:
+        return self.inner.action_size
+
+    @property
+    def backend(self) -> str:
+        return "mjx"
+
+    def reset(self, rng: jax.Array) -> State:
+        return self._with_metrics(self.inner.reset(rng))
+
+    def step(self, state: State, action: jax.Array) -> State:
+        if action.shape != (self.action_size,):
+            raise ValueError(f"action must have shape ({self.action_size},); got {action.shape}")
+        return self._with_metrics(self.inner.step(state, action))
+
+    def _with_metrics(self, state: State) -> State:
+        fwd, ctrl, healthy = self._TERMS[self.name]
+        data = state.pipeline_state
+        zero = jnp.zeros_like(state.reward)
+        metrics = dict(state.metrics)
+        metrics.update(
+            forward_reward=state.metrics[fwd],
+            ctrl_cost=-state.metrics[ctrl],
+            healthy_reward=state.metrics[healthy] if healthy else zero,
+            x_position=data.qpos[0],
+            x_velocity=state.metrics["x_velocity"],
+            torso_height=data.xpos[self.torso_id, 2],
+            torso_angle=data.qpos[2] if self.name != "ant" else torso_tilt(data.qpos[3:7]),
+        )
+        return state.replace(metrics=metrics)

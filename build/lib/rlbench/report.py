@@ -1,0 +1,341 @@
+"""The comparison report: ``python -m rlbench.report RUN_DIR... [--out DIR]``.
+
+Reads saved runs only. Writes ``report.md`` with PNG figures beside it: training and evaluation
+returns over seeds (against episodes, env steps and wall-clock), a table per algorithm and
+environment (final return, IQM with a 95% stratified-bootstrap interval, worst and best seed,
+cost), the probability that SAC beats PPO on each environment, the compute cost next to the
+study's, and gait labels from rollouts of each seed's final policy (where a run has a checkpoint
+and a MuJoCo task).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import sys
+
+import numpy as np
+
+from rlbench import results
+from rlbench.analysis import gaits, stats
+from rlbench.analysis.curves import curves, name
+from rlbench.envs import SUITE_ENVS
+
+STUDY_STEPS = 1_000_000  # the study's 1000 episodes at HalfCheetah's fixed 1000 steps
+# The study's wall-clock per trial (minutes), from its text.
+STUDY_MINUTES = {
+    ("ppo", "hopper"): 30,
+    ("ppo", "halfcheetah"): 30,
+    ("ppo_base", "hopper"): 30,
+    ("ppo_base", "halfcheetah"): 30,
+    ("sac", "hopper"): 60,
+    ("sac", "halfcheetah"): 360,
+}
+
+
+def load(run_dirs: list[str]) -> list[dict]:
+    """Each run's summary, metrics, final returns and Gymnasium check (None where not run);
+    RunFileError naming a missing, empty or damaged file."""
+    runs = []
+    for d in run_dirs:
+        s = results.read_summary(d)
+        m = results.read_metrics(d)
+        check = os.path.join(d, "gymnasium_eval.json")
+        gym = results.read_json(check) if os.path.exists(check) else None
+        final = results.final_returns(results.mask_diverged(m))
+        runs.append({"dir": d, "summary": s, "metrics": m, "final": final, "gymnasium": gym})
+    return runs
+
+
+def ret(x: float) -> str:
+    """A return as the tables print it: whole numbers, but one decimal where it is near zero
+    (a quick run's -1.0 and -0.4 are not "-1" and "-0")."""
+    x = float(x) + 0.0  # no negative zero
+    return f"{x:,.1f}" if abs(x) < 100 else f"{x:,.0f}"
+
+
+def _finite(x: np.ndarray) -> np.ndarray:
+    x = np.asarray(x, float)
+    return x[np.isfinite(x)]
+
+
+def table(runs: list[dict]) -> str:
+    lines = [
+        "| run | algo | env | seeds | final return | IQM [95% CI] | worst | best | episodes/seed | "
+        "env steps/seed | wall-clock total s | per seed s | env steps/s | device |",
+        "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    for r in runs:
+        s, f = r["summary"], _finite(r["final"])
+        wall = s["run_seconds"] + s["compile_seconds"]
+        if not f.size:
+            lines.append(
+                f"| {name(r)} | {s['algo']} | {s['env']} | {s['seeds']} | every seed diverged "
+                f"| | | | | {s['env_steps_per_seed']:,} | {wall:.0f} | | | "
+                f"{s['device']['device_kind']} |"
+            )
+            continue
+        lo, hi = stats.stratified_bootstrap_ci(f)
+        diverged = len(s.get("diverged_seeds") or [])
+        seeds = f"{s['seeds']}" + (f" ({diverged} diverged)" if diverged else "")
+        lines.append(
+            f"| {name(r)} | {s['algo']} | {s['env']} | {seeds} | {ret(f.mean())} ± {ret(f.std())} | "
+            f"{ret(stats.iqm(f))} [{ret(lo)}, {ret(hi)}] | {ret(f.min())} | {ret(f.max())} | "
+            f"{np.mean(s['episodes_per_seed']):.0f} | {s['env_steps_per_seed']:,} | {wall:.0f} | "
+            f"{wall / s['seeds']:.0f} | {s['env_steps_per_second']:,.0f} | "
+            f"{s['device']['device_kind']} |"
+        )
+    return "\n".join(lines)
+
+
+def sac_vs_ppo(runs: list[dict]) -> str:
+    """P(SAC > PPO) for every SAC run against every PPO run of either variant on its environment,
+    each named (a dict keyed by algorithm and environment once kept only the last PPO run)."""
+    lines = ["| env | comparison | P(X > Y) [95% CI] |", "|---|---|---:|"]
+    for x in runs:
+        if x["summary"]["algo"] != "sac":
+            continue
+        env = x["summary"]["env"]
+        for y in runs:
+            if y["summary"]["algo"] in ("ppo", "ppo_base") and y["summary"]["env"] == env:
+                fx, fy = _finite(x["final"]), _finite(y["final"])
+                if not (fx.size and fy.size):
+                    continue
+                p, lo, hi = stats.probability_of_improvement_ci(fx, fy)
+                lines.append(
+                    f"| {env} | SAC ({name(x)}) > {y['summary']['algo']} ({name(y)}) | "
+                    f"{p:.2f} [{lo:.2f}, {hi:.2f}] |"
+                )
+    return "\n".join(lines) if len(lines) > 2 else "No environment has both SAC and PPO runs."
+
+
+def cost(runs: list[dict]) -> str:
+    lines = [
+        "| run | algo | env | measured s per trial (all seeds in one program) | "
+        "study min per trial | study / measured |",
+        "|---|---|---|---:|---:|---:|",
+    ]
+    for r in runs:
+        s = r["summary"]
+        per_trial = (s["run_seconds"] + s["compile_seconds"]) / s["seeds"]
+        study = STUDY_MINUTES.get((s["algo"], s["env"]))
+        # only a trial as long as the study's (1000 episodes; 1M steps on HalfCheetah) compares;
+        # PPO's 2048-step rollouts make 488 iterations = 999,424 steps, 99.94% of it
+        if not study:
+            ratio = "n/a"
+        elif s["env_steps_per_seed"] < 0.99 * STUDY_STEPS:
+            ratio = "n/a (shorter than the study's trials)"
+        else:
+            ratio = f"{study * 60 / per_trial:,.1f}x"
+        lines.append(
+            f"| {name(r)} | {s['algo']} | {s['env']} | {per_trial:,.1f} ({s['device']['device_kind']}, "
+            f"{s['env_steps_per_seed']:,} steps) | {study or 'n/a'} | {ratio} |"
+        )
+    return "\n".join(lines)
+
+
+def no_eval_note(runs: list[dict]) -> str:
+    """The sentence naming the runs with a seed whose final return is a training-episode mean,
+    because it stopped before its first deterministic evaluation ("" where every seed has one)."""
+    missing = [name(r) for r in runs if not results.evaluated(r["metrics"]).all()]
+    if not missing:
+        return ""
+    return (
+        " No evaluation ran in " + ", ".join(missing) + ": their final return is the last "
+        "training-episode mean."
+    )
+
+
+def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None, rollouts_of=None) -> str:
+    """Gait labels of each run's first evaluation episode per seed; ``rollouts_of``: run
+    directory -> its ``rlbench.evaluate.rollouts``, where a caller already has them."""
+    from rlbench.evaluate import load_run, rollouts
+
+    lines = []
+    for r in runs:
+        s = r["summary"]
+        has_policy = os.path.isdir(os.path.join(r["dir"], "checkpoint")) or os.path.exists(
+            os.path.join(r["dir"], results.POLICY_FILE)
+        )
+        if s["env"] not in SUITE_ENVS or not has_policy:
+            continue
+        if not _finite(r["final"]).size:
+            lines.append(f"- {name(r)}: every seed diverged; no policy to label")
+            continue
+        if say:
+            say(f"gaits: one episode per seed of {name(r)}")
+        ro = (rollouts_of or {}).get(r["dir"]) or rollouts(load_run(r["dir"]))
+        labels, order = [], ()
+        for i in range(ro["returns"].shape[0]):
+            if not np.isfinite(r["final"][i]):
+                continue  # a diverged seed's policy holds NaNs
+            n = max(1, int(ro["lengths"][i]))
+            traj = {k: ro[k][i, :n] for k in ("x_velocity", "torso_angle", "terminated")}
+            one, order = gaits.label(s["env"], traj, ro["alive"].shape[1], th)
+            labels.append(one)
+        lines.append(
+            f"- {name(r)} ({s['algo']} on {s['env']}): {gaits.count_labels(labels, order)}"
+        )
+    return "\n".join(lines) or "No run with a saved policy of a MuJoCo task."
+
+
+FAILED_FRACTION = 0.5  # an evaluation episode below this fraction of its seed's median failed
+
+
+def episode_spread(returns: np.ndarray) -> dict:
+    """Evaluation episodes [S, E] of a run: their quantiles over every episode, and the share
+    of failed episodes (below FAILED_FRACTION of their own seed's median: a policy that usually
+    runs and sometimes falls, not a seed that is weak throughout)."""
+    r = np.asarray(returns, float)
+    median = np.median(r, axis=1, keepdims=True)
+    # a seed whose median is not positive has no healthy episodes to fall short of
+    failed = r < np.where(median > 0, FAILED_FRACTION * median, -np.inf)
+    q = np.percentile(r, [0, 10, 50, 90, 100])
+    return {"quantiles": q.tolist(), "failed_share": float(failed.mean()), "episodes": r.size}
+
+
+def gymnasium_section(runs: list[dict]) -> str:
+    """Per run: the same final policies in Gymnasium beside MJX, seeds within tolerance, and the
+    spread of the Gymnasium episodes (where ``rlbench.evaluate --gymnasium`` has run)."""
+    from rlbench.evaluate import gap_text
+
+    lines = [
+        "| run | MJX | Gymnasium | seeds within tolerance | largest gap | episodes: min / p10 / "
+        "median / p90 / max | failed episodes |",
+        "|---|---:|---:|---:|---|---|---:|",
+    ]
+    for r in runs:
+        g = r["gymnasium"]
+        if g is None:
+            lines.append(
+                f"| {name(r)} | not checked (`python -m rlbench.evaluate RUN --gymnasium`) | | | | | |"
+            )
+            continue
+        within = g["within_tolerance_per_seed"]
+        worst = int(np.argmax(g["relative_gap_per_seed"]))
+        spread = episode_spread(g["gymnasium_returns"])
+        q = " / ".join(ret(x) for x in spread["quantiles"])
+        lines.append(
+            f"| {name(r)} | {ret(g['mjx_mean'])} ± {ret(g['mjx_std'])} | "
+            f"{ret(g['gymnasium_mean'])} ± {ret(g['gymnasium_std'])} | {sum(within)}/{len(within)} "
+            f"| seed {worst}: {gap_text(g, worst)} | {q} | "
+            f"{100 * spread['failed_share']:.0f}% of {spread['episodes']} |"
+        )
+    return "\n".join(lines)
+
+
+def study_section(study: dict) -> str:
+    """What a study ran, with what command, on what, for how long (from its study.json)."""
+    plan, sessions = study["plan"], study.get("sessions", [])
+    seconds = sum(x["seconds"] for x in sessions)
+    last = sessions[-1] if sessions else {}
+    return (
+        f"Study `{plan['study']}`: {len(plan['runs'])} runs x {plan['seeds']} seeds, made with "
+        f"`{study['command']}`; training, checks and videos took {seconds / 60:.1f} min on "
+        f"{last.get('device', '?')}, {last.get('workers', 1)} run(s) at a time"
+        + (f" over {len(sessions)} sessions (resumed)" if len(sessions) > 1 else "")
+        + ". Each run's own command is in its summary.json."
+    )
+
+
+def write_report(
+    run_dirs: list[str],
+    out_dir: str,
+    with_gaits: bool = True,
+    th: gaits.GaitThresholds | None = None,
+    say=None,
+    study: dict | None = None,
+    rollouts_of: dict | None = None,
+) -> str:
+    from rlbench.evaluate import NEAR_ZERO
+    from rlbench.evaluate import TRANSFER_TOLERANCE as TOLERANCE
+
+    th = th or gaits.GaitThresholds()
+    runs = load(run_dirs)  # every input is read (and refused if damaged) before any output
+    os.makedirs(out_dir, exist_ok=True)
+    if say:
+        say(f"{len(runs)} runs read; drawing the curves")
+    figs = curves(runs, out_dir)
+    parts = [
+        "# rlbench report",
+        "",
+        *([study_section(study), ""] if study else []),
+        "Runs: " + ", ".join(f"`{r['dir']}`" for r in runs),
+        "",
+        "## Training curves",
+        "",
+        *[f"![{os.path.basename(p)}]({os.path.basename(p)})" for p in figs],
+        "",
+        "## Final returns",
+        "",
+        "Final return: each seed's last deterministic evaluation. IQM: interquartile mean over "
+        "seeds with a 95% stratified-bootstrap interval (Agarwal et al. 2021)."
+        + no_eval_note(runs),
+        "",
+        table(runs),
+        "",
+        "## Does SAC beat PPO?",
+        "",
+        sac_vs_ppo(runs),
+        "",
+        "## Compute cost",
+        "",
+        "The study ran one trial at a time on a CPU: PPO 30 min per trial, SAC 1 h (Hopper) and "
+        "6 h (HalfCheetah). Here every seed of a configuration runs in one program, so the cost "
+        "per trial is the run's wall-clock (compile included) divided by its seeds.",
+        "",
+        cost(runs),
+        "",
+        "## The same policies in Gymnasium",
+        "",
+        "Each seed's final policy played in Gymnasium's own v4 environment on CPU MuJoCo. A seed "
+        f"is within tolerance when its Gymnasium mean is within {TOLERANCE:.0%} of its MJX mean "
+        f"(for MJX returns nearer zero than {NEAR_ZERO:.0f}: within {TOLERANCE * NEAR_ZERO:.0f} "
+        "in absolute terms). Failed episodes: below half their own seed's median return.",
+        "",
+        gymnasium_section(runs),
+        "",
+        "## Gaits",
+        "",
+        "Labels from one deterministic episode per seed ("
+        + ("the first the Gymnasium check played" if rollouts_of else "in MJX")
+        + f"; thresholds: {th}).",
+        "",
+        gait_section(runs, th, say, rollouts_of) if with_gaits else "Not computed (--no-gaits).",
+        "",
+    ]
+    path = os.path.join(out_dir, "report.md")
+    results.atomic_write(path, "\n".join(parts))
+    return path
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description="Write report.md comparing saved runs.")
+    p.add_argument("run_dirs", nargs="+")
+    p.add_argument("--out", default="report", help="directory for report.md and its figures")
+    p.add_argument("--no-gaits", action="store_true", help="skip the rollouts for gait labels")
+    for f in dataclasses.fields(gaits.GaitThresholds):
+        p.add_argument(
+            f"--{f.name.replace('_', '-')}",
+            type=type(f.default),
+            default=f.default,
+            help=f"gait threshold (default {f.default})",
+        )
+    args = p.parse_args(argv)
+    th = gaits.GaitThresholds(
+        **{f.name: getattr(args, f.name) for f in dataclasses.fields(gaits.GaitThresholds)}
+    )
+    from rlbench.console import quiet
+
+    quiet()
+    say = lambda line: print(f"[rlbench.report] {line}", file=sys.stderr, flush=True)
+    try:
+        print(write_report(args.run_dirs, args.out, not args.no_gaits, th, say))
+    except results.RunFileError as e:
+        print(f"rlbench.report: {e}", file=sys.stderr)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()
