@@ -65,25 +65,12 @@ def register() -> None:
     from hydra.core.config_store import ConfigStore
 
     cs = ConfigStore.instance()
-    total = dataclasses.field(default="${total_steps}")
-    cs.store(
-        group="algo",
-        name="ppo",
-        node=schema_of(
-            C.PPOConfig,
-            "ppo",
-            [("name", str, dataclasses.field(default="ppo")), ("total_steps", Any, total)],
-        ),
-    )
-    cs.store(
-        group="algo",
-        name="sac",
-        node=schema_of(
-            C.SACConfig,
-            "sac",
-            [("name", str, dataclasses.field(default="sac")), ("total_steps", Any, total)],
-        ),
-    )
+    for name, cls in (("ppo", C.PPOConfig), ("sac", C.SACConfig)):  # ppo_base: a YAML on ppo
+        extra = [
+            ("name", str, dataclasses.field(default=name)),
+            ("total_steps", Any, dataclasses.field(default="${total_steps}")),
+        ]
+        cs.store(group="algo", name=name, node=schema_of(cls, name, extra))
     cs.store(group="env", name="schema", node=schema_of(C.EnvConfig, "env"))
     run_extra = [
         ("total_steps", int, dataclasses.field(default=C.PPOConfig.total_steps)),

@@ -23,16 +23,6 @@ import numpy as np
 from rlbench import cli
 from rlbench.study_plan import Plan, check, make_plan, parse
 
-STUDY_KEYS = (
-    "study",
-    "seeds",
-    "out_dir",
-    "resume",
-    "episodes",
-    "video_steps",
-    "videos",
-    "per_device",
-)
 STUDY_FILE = "study.json"
 
 

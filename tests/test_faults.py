@@ -13,22 +13,13 @@ import time
 import pytest
 
 from rlbench import checkpoint, results
+from tests.test_run import PPO as RUN_PPO
 
 pytestmark = pytest.mark.xdist_group("faults")
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PPO = [
-    "algo=ppo",
-    "env=pointmass",
-    "seeds=2",
-    "total_steps=12000",
-    "algo.num_envs=4",
-    "algo.rollout_steps=100",
-    "algo.num_minibatches=4",
-    "algo.num_epochs=2",
-    "algo.eval_every=5",
-    "chunk_iterations=3",
-]
+# test_run's probe run, shorter: the faults need a run, not its length
+PPO = ["total_steps=12000" if o.startswith("total_steps=") else o for o in RUN_PPO]
 
 
 def cli(args, cwd=None, wait=True, module="rlbench.run", log=None):

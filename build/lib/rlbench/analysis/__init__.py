@@ -1,1 +1,0 @@
-"""Analysis of saved runs: statistics over seeds and behaviour labels. Never imports an algorithm."""
