@@ -13,7 +13,7 @@ Time limits and auto-reset are not here: see ``rlbench.envs.wrappers``. ``done``
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import jax
 import jax.numpy as jnp
@@ -92,27 +92,21 @@ HALFCHEETAH_V4 = LocomotionSpec(
     terminate_when_unhealthy=False,
 )
 
-WALKER2D_V4 = LocomotionSpec(
+# Walker2d-v4 is Hopper-v4's task on another body, without the state-range check
+WALKER2D_V4 = replace(
+    HOPPER_V4,
     xml="walker2d.xml",
-    frame_skip=4,
-    ctrl_cost_weight=1e-3,
-    reset_noise_scale=5e-3,
-    qvel_noise="uniform",
-    obs_qvel_clip=10.0,
-    healthy_reward=1.0,
-    terminate_when_unhealthy=True,
     healthy_state_range=None,
     healthy_z_range=(0.8, 2.0),
     healthy_angle_range=(-1.0, 1.0),
 )
 
-ANT_V4 = LocomotionSpec(
+# Ant-v4 keeps HalfCheetah-v4's frame skip and reset noise; it can fall, and its free joint
+# changes what the observation leaves out and how height, heading and velocity are read
+ANT_V4 = replace(
+    HALFCHEETAH_V4,
     xml="ant.xml",
-    frame_skip=5,
     ctrl_cost_weight=0.5,
-    reset_noise_scale=0.1,
-    qvel_noise="normal",
-    obs_qvel_clip=None,
     healthy_reward=1.0,
     terminate_when_unhealthy=True,
     healthy_state_range=None,
