@@ -47,14 +47,23 @@ def finished(tmp_path_factory):
 
 def test_a_second_process_on_a_running_directory_is_refused(tmp_path):
     d = str(tmp_path / "run")
+    # long enough that the first run is still writing when the second one starts; stopped below
+    long_run = ["total_steps=50000000" if o.startswith("total_steps=") else o for o in PPO]
     with open(tmp_path / "log", "w") as log:
-        proc = cli([*PPO, f"hydra.run.dir={d}"], wait=False, log=log)
-        wait_for(lambda: checkpoint.exists(os.path.join(d, "checkpoint")), proc)
-        second = cli([f"resume={d}"])
-        proc.wait(timeout=300)
+        proc = cli([*long_run, f"hydra.run.dir={d}"], wait=False, log=log)
+        try:
+            wait_for(lambda: checkpoint.exists(os.path.join(d, "checkpoint")), proc)
+            second = cli([f"resume={d}"])
+            still_running = proc.poll() is None
+        finally:
+            proc.send_signal(signal.SIGINT)
+            code = proc.wait(timeout=300)
+    assert still_running, "the first run ended before the second one was checked"
     assert second.returncode == 2 and f"{d} is being written by process" in second.stderr
     assert "Traceback" not in second.stderr
-    assert results.read_summary(d)["complete"]  # the first run was not disturbed
+    text = open(tmp_path / "log").read()
+    assert code == 0 and "Traceback" not in text, text[-2000:]  # the first run was not disturbed
+    assert checkpoint.latest(os.path.join(d, "checkpoint")) is not None
 
 
 def test_resuming_a_finished_run_changes_nothing(finished):
