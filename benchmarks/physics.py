@@ -125,7 +125,8 @@ def main(argv=None):
     args = p.parse_args(argv)
     if args.small:
         args.batches, args.steps, args.repeats = "1,2", 5, 2
-        args.models, args.envs = "gymnasium", "halfcheetah"
+        # the probe task: the script's logic, not MJX (tests/test_envs.py compiles the bodies)
+        args.models, args.envs = "gymnasium", "pointmass"
     out = args.out or os.path.join(os.path.dirname(__file__), "results", "physics.json")
     os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
     header = environment_record(sys.argv)

@@ -1,3 +1,31 @@
 """rlbench: PPO and SAC on MuJoCo-MJX Hopper and HalfCheetah, every seed in one XLA program."""
 
+import os as _os
+import sys as _sys
+
 __version__ = "0.1.0"
+
+
+def _configs_from_a_source_checkout() -> None:
+    """Make ``rlbench.configs`` importable when rlbench runs from a source checkout on PYTHONPATH,
+    uninstalled (as on a GPU host): the configuration files are the top-level ``configs/`` folder,
+    which an install (wheel or editable) maps to the package ``rlbench.configs``."""
+    import importlib.util
+
+    here = _os.path.dirname(_os.path.abspath(__file__))
+    source = _os.path.join(_os.path.dirname(here), "configs")
+    init = _os.path.join(source, "__init__.py")
+    if _os.path.isdir(_os.path.join(here, "configs")) or not _os.path.isfile(init):
+        return  # an installed wheel ships rlbench/configs/; elsewhere there is nothing to map
+    if importlib.util.find_spec("rlbench.configs") is not None:
+        return  # an editable install maps it already
+    spec = importlib.util.spec_from_file_location(
+        "rlbench.configs", init, submodule_search_locations=[source]
+    )
+    module = importlib.util.module_from_spec(spec)
+    _sys.modules["rlbench.configs"] = module
+    spec.loader.exec_module(module)
+    _sys.modules[__name__].configs = module  # as the import system does for a subpackage
+
+
+_configs_from_a_source_checkout()

@@ -33,7 +33,9 @@ SOLVERS = {"default": (None, None), "4x8": (4, 8)}
 # the cap on HalfCheetah, whose contacts are the hardest to match; Hopper and Walker2d with the
 # model files' solver
 PARITY_CASES = [
-    ("hopper", "default"),
+    # one worker, after which the Hopper tests below load its compiled float64 step from the
+    # session's persistent compilation cache instead of compiling the same program again
+    pytest.param("hopper", "default", marks=pytest.mark.xdist_group("hopper_step")),
     ("halfcheetah", "default"),
     ("halfcheetah", "4x8"),
     ("walker2d", "default"),
@@ -73,9 +75,11 @@ def test_parity_with_gymnasium(name, solver, x64):
             break
 
 
-@pytest.fixture(scope="module")
-def hopper():
-    env = envs.make("hopper")
+@pytest.fixture
+def hopper(x64):
+    """Hopper's reset_to and step, jitted in float64 exactly as the parity test jits them: the
+    same programs, so the persistent compilation cache compiles them once for all these tests."""
+    env = envs.make("hopper", "gymnasium", None, None)
     return env, jax.jit(env.reset_to), jax.jit(env.step)
 
 
@@ -93,10 +97,10 @@ def _hopper_state(hopper, qpos_edit=None, qvel_edit=None):
 
 def _hopper_done_after(hopper, qpos_edit, qvel_edit=None):
     step = hopper[2]
-    return float(step(_hopper_state(hopper, qpos_edit, qvel_edit), jnp.zeros(3)).done)
+    return float(step(_hopper_state(hopper, qpos_edit, qvel_edit), jnp.zeros(3, jnp.float64)).done)
 
 
-@pytest.mark.xdist_group("hopper_step")  # one worker compiles the fixture's step for both tests
+@pytest.mark.xdist_group("hopper_step")  # after the Hopper parity case, on its worker
 def test_hopper_termination_conditions(hopper):
     assert _hopper_done_after(hopper, lambda q: None) == 0.0
     assert _hopper_done_after(hopper, lambda q: q.__setitem__(1, 0.6)) == 1.0  # torso below 0.7
@@ -112,12 +116,17 @@ def test_hopper_termination_conditions(hopper):
     assert _hopper_done_after(hopper, lambda q: None, fast) == 1.0
 
 
-def test_halfcheetah_truncates_at_1000_resets_fresh_and_vmaps_over_leading_axes():
+def test_halfcheetah_truncates_resets_fresh_and_vmaps_over_leading_axes():
     """One compiled program, vmapped over a [2, 2] batch of environments: HalfCheetah never
-    terminates; the time limit cuts each episode after 1000 steps (truncated, not terminated);
-    the next state is a fresh random draw, while final_obs holds the transition's real
-    successor."""
-    env = envs.TrainEnv(envs.make("halfcheetah"), episode_length=1000)
+    terminates; the time limit (Gymnasium's 1000 steps by default, 40 here to keep the scan
+    short; the logic does not depend on it) cuts each episode after that many steps (truncated,
+    not terminated); the next state is a fresh random draw, while final_obs holds the
+    transition's real successor."""
+    from rlbench.config import EnvConfig
+
+    assert EnvConfig(name="halfcheetah").episode_length == 1000
+    limit = 40
+    env = envs.TrainEnv(envs.make("halfcheetah"), episode_length=limit)
     keys = jax.random.split(jax.random.key(0), 4).reshape(2, 2)
 
     def run(key):
@@ -127,19 +136,19 @@ def test_halfcheetah_truncates_at_1000_resets_fresh_and_vmaps_over_leading_axes(
             nxt = env.step(ts, jnp.ones(env.action_size))
             return nxt, (nxt.terminated, nxt.truncated, nxt.done_length, nxt.obs, nxt.final_obs)
 
-        ts, out = jax.lax.scan(body, ts0, None, 1001)
+        ts, out = jax.lax.scan(body, ts0, None, limit + 1)
         return ts0.obs, ts, out
 
     first, ts, (term, trunc, done_len, obs, final_obs) = jax.jit(jax.vmap(jax.vmap(run)))(keys)
-    assert obs.shape == (2, 2, 1001, 17)
+    assert obs.shape == (2, 2, limit + 1, 17)
     assert float(term.sum()) == 0.0
     for i in range(2):
         for j in range(2):
-            np.testing.assert_array_equal(np.nonzero(np.asarray(trunc[i, j]))[0], [999])
-            assert int(done_len[i, j, 999]) == 1000
+            np.testing.assert_array_equal(np.nonzero(np.asarray(trunc[i, j]))[0], [limit - 1])
+            assert int(done_len[i, j, limit - 1]) == limit
             assert int(ts.episode_length[i, j]) == 1  # one step into the next episode
-            reset = np.asarray(obs[i, j, 999])  # the new episode's first observation
-            assert not np.allclose(reset, np.asarray(final_obs[i, j, 999]))
+            reset = np.asarray(obs[i, j, limit - 1])  # the new episode's first observation
+            assert not np.allclose(reset, np.asarray(final_obs[i, j, limit - 1]))
             assert not np.allclose(reset, np.asarray(first[i, j]))  # a fresh draw, not a replay
     assert not np.allclose(np.asarray(first[0, 0]), np.asarray(first[1, 1]))
 
@@ -147,8 +156,8 @@ def test_halfcheetah_truncates_at_1000_resets_fresh_and_vmaps_over_leading_axes(
 @pytest.mark.xdist_group("hopper_step")
 def test_info_terms_add_up_to_reward(hopper):
     env, _, step = hopper
-    # not weakly typed (jnp.full(3, 0.5) is): the same compiled step as the test above
-    s = step(_hopper_state(hopper), jnp.full(3, 0.5, jnp.float32))
+    # float64 and not weakly typed (jnp.full(3, 0.5) is): the same compiled step as above
+    s = step(_hopper_state(hopper), jnp.full(3, 0.5, jnp.float64))
     m = s.metrics
     np.testing.assert_allclose(
         s.reward, m["forward_reward"] + m["healthy_reward"] - m["ctrl_cost"], rtol=1e-6

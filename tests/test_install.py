@@ -112,3 +112,36 @@ def test_the_installed_package_runs_the_main_job_outside_the_repository(installe
     )
     assert out.returncode == 0, out.stderr[-3000:]
     check_quick_study(tmp_path / "studies")
+
+
+def test_a_source_checkout_on_pythonpath_runs_uninstalled(tmp_path):
+    """As on a GPU host, where the checkout is on PYTHONPATH and nothing is installed: without
+    site's .pth files (so no editable install's mapping), ``rlbench.configs`` is the top-level
+    configs/ folder and a command composes its configuration."""
+    deps = sysconfig.get_paths()["purelib"]
+    env = {**_env(), "PYTHONPATH": os.pathsep.join([ROOT, deps])}
+    code = (
+        "import rlbench.configs, importlib.resources as r; from rlbench import cli;"
+        "print(rlbench.configs.__path__[0]);"
+        "print((r.files('rlbench.configs') / 'study' / 'paper.yaml').is_file());"
+        "print(cli.build(['experiment=tuned_ppo_halfcheetah'])[1].num_envs)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-S", "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split() == [os.path.join(ROOT, "configs"), "True", "2048"]
+    out = subprocess.run(
+        [sys.executable, "-S", "-m", "rlbench.run", "experiment=quick", "seeds=0"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        timeout=300,
+    )
+    assert out.returncode == 2 and "seeds" in out.stderr, out.stderr[-2000:]
