@@ -16,6 +16,7 @@ import math
 import os
 import signal
 import sys
+import threading
 import time
 
 from rlbench import checkpoint, results
@@ -74,6 +75,13 @@ def stop_requests(say):
             signal.signal(s, handler)
 
 
+# Tracing and lowering one program at a time in a process: a study's runs, traced at once in
+# worker threads, otherwise came out as different (equivalent) programs from one process to the
+# next, so the persistent compilation cache missed on a study's second start. XLA's compiles,
+# the slow part, still run side by side.
+LOWERING = threading.Lock()
+
+
 def wait_for(fn, *args, on_wait=None, every: float = 1.0):
     """``fn(*args)`` in a worker thread, the main thread waiting in short, interruptible steps
     (signal handlers run between them); ``on_wait(seconds)`` every ``every`` seconds."""
@@ -106,7 +114,8 @@ class Chunks:
         if n not in self._compiled:
             t0 = time.perf_counter()
             self._console.compiling()
-            lowered = self._jit(n).lower(state, 0)
+            with LOWERING:
+                lowered = self._jit(n).lower(state, 0)
             self._compiled[n] = wait_for(lowered.compile, on_wait=self._console.compiling)
             spent = time.perf_counter() - t0
             self._wall["compile_seconds"] += spent
@@ -220,7 +229,10 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
         if main_process and not resume:
             results.write_config(run_dir, config_text, command)
         init = placement.jit(over_seeds(lambda k: algo.init(algo_cfg, env, k)))
-        state = wait_for(init, placement.put(keys))
+        placed = placement.put(keys)
+        with LOWERING:
+            lowered = init.lower(placed)
+        state = wait_for(lambda: lowered.compile()(placed))
     chunks = Chunks(placement, algo, algo_cfg, env, record.wall, console)
     sinks = Sinks(run_dir, run_cfg, algo, main_process, _without_total(config_text), console)
     try:
