@@ -165,8 +165,9 @@ def shape_section() -> list[str]:
         "The study's PPO with GAE on Hopper, the same hyperparameters and 2,048 samples per update "
         "collected as different numbers of environments x steps, solver capped, 98,304 steps per "
         f"seed on the CPU ([{SHAPES}](../benchmarks/results/{SHAPES}/), `run.sh` there has the "
-        "commands). Longer segments learn faster at this small scale; "
-        "`benchmarks/plans/` holds no 1M-step version of this ablation yet.",
+        "commands). Longer segments learn faster at this small scale. The 1M-step, 5-seed "
+        "ablation on a GPU (shapes, the solver cap, staggered starts, advantages normalised "
+        "over the rollout) is `benchmarks/plans/learning.toml`, not yet run.",
         "",
         "![final return against rollout shape](rollout_shape.png)",
         "",

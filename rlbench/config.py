@@ -74,7 +74,11 @@ class PPOConfig:
     vf_coef: float = 0.5  # value-loss weight c1
     ent_coef: float = 0.01  # entropy bonus weight c2
     max_grad_norm: float = 0.0  # global-norm gradient clip; 0 disables (the study names none)
-    normalize_advantages: bool = True  # per minibatch
+    normalize_advantages: bool = True  # advantages to mean 0, std 1 (over advantage_norm_over)
+    advantage_norm_over: str = "minibatch"  # minibatch (the study's PPO) | batch (each rollout)
+    # start each environment's first episode at a random step of its time limit, so that the
+    # parallel environments' episodes end at different times instead of all at once
+    stagger_starts: bool = False
     learn_std: bool = False  # false: fixed action std init_std (study); true: learned log-std
     init_std: float = 0.5  # action std (initial, if learned)
     actor_hidden: tuple = (64, 64)  # actor hidden layer widths
@@ -89,6 +93,7 @@ class PPOConfig:
     def __post_init__(self):
         _check_types(self)
         _one_of(self, "variant", ("gae", "base"))
+        _one_of(self, "advantage_norm_over", ("minibatch", "batch"))
         _positive(self, "total_steps", "num_envs", "rollout_steps", "num_epochs", "num_minibatches")
         _positive(self, "learning_rate", "clip_eps", "init_std", "eval_every", "eval_episodes")
         _positive(self, "reward_scale")

@@ -342,3 +342,56 @@ def test_ppo_with_reward_normalisation_reports_raw_returns_and_learns():
     first, last = np.nanmean(r[:, :2]), np.nanmean(r[:, -3:])
     assert last > first + 10, (first, last)  # as test_learns_on_probe_task
     assert np.nanmean(np.asarray(m_n["eval_return"])[:, -1]) > 40
+
+
+def test_advantages_are_normalised_over_each_minibatch_or_over_the_whole_rollout():
+    """advantage_norm_over=batch normalises a rollout's [T, E] advantages once, and the loss then
+    leaves a minibatch's as they are; the default normalises each minibatch in the loss."""
+    env = TrainEnv(PointMass(), 50)
+    per_mb = PPOConfig(total_steps=64, num_envs=4, rollout_steps=16, num_minibatches=4)
+    per_batch = dataclasses.replace(per_mb, advantage_norm_over="batch")
+    off = dataclasses.replace(per_mb, normalize_advantages=False)
+    adv = 3.0 + 2.0 * jax.random.normal(jax.random.key(1), (16, 4))
+    np.testing.assert_array_equal(ppo.batch_advantages(per_mb, adv), adv)
+    np.testing.assert_array_equal(ppo.batch_advantages(off, adv), adv)
+    whole = np.asarray(ppo.batch_advantages(per_batch, adv))
+    assert abs(whole.mean()) < 1e-6 and abs(whole.std() - 1.0) < 1e-4
+
+    state = jax.jit(partial(ppo.init, per_mb, env))(jax.random.key(0))
+    n = 16
+    keys = jax.random.split(jax.random.key(2), 3)
+    mb = {
+        "obs": jax.random.normal(keys[0], (n, env.observation_size)),
+        "action": jax.random.normal(keys[1], (n, env.action_size)),
+        "log_prob": jnp.zeros(n) - 2.0,
+        "advantage": 5.0 + jax.random.normal(keys[2], (n,)),
+        "target": jnp.ones(n),
+    }
+    jitted = jax.jit(ppo.loss, static_argnums=(0, 1))
+    loss = lambda cfg, b: float(jitted(cfg, env.action_size, state.params, b, None)[0])
+    normalised = {**mb, "advantage": (mb["advantage"] - mb["advantage"].mean())}
+    normalised["advantage"] = normalised["advantage"] / (mb["advantage"].std() + 1e-8)
+    assert loss(per_batch, mb) == loss(off, mb)  # no second normalisation in the loss
+    np.testing.assert_allclose(loss(per_mb, mb), loss(off, normalised), rtol=1e-5)
+    assert abs(loss(per_mb, mb) - loss(off, mb)) > 1e-3
+    with pytest.raises(Exception, match="advantage_norm_over"):
+        dataclasses.replace(per_mb, advantage_norm_over="epoch")
+
+
+def test_staggered_starts_spread_the_first_truncations_and_keep_the_resets():
+    """stagger_starts draws each environment's step counter in 0 .. limit - 1: its first episode
+    is truncated after limit - counter steps, and the reset states are a plain run's."""
+    limit = 20
+    env = TrainEnv(PointMass(), limit)
+    plain = PPOConfig(total_steps=8 * 25, num_envs=8, rollout_steps=25, num_minibatches=1)
+    staggered = dataclasses.replace(plain, stagger_starts=True)
+    a = jax.jit(partial(ppo.init, plain, env))(jax.random.key(3))
+    b = jax.jit(partial(ppo.init, staggered, env))(jax.random.key(3))
+    np.testing.assert_array_equal(a.env_state.obs, b.env_state.obs)
+    assert not np.asarray(a.env_state.episode_length).any()
+    start = np.asarray(b.env_state.episode_length)
+    assert ((0 <= start) & (start < limit)).all() and len(set(start.tolist())) > 1
+    _, traj = jax.jit(partial(ppo.rollout, staggered, env))(b)
+    truncated = np.asarray(traj.truncated)  # [T, E]
+    for e in range(plain.num_envs):
+        assert np.nonzero(truncated[:, e])[0][0] == limit - start[e] - 1

@@ -90,7 +90,9 @@ def test_driver_refuses_a_bad_plan_naming_the_step(tmp_path):
     assert out.returncode != 0
 
 
-@pytest.mark.parametrize("plan", ["sac_speed", "determinism", "studies", "speed", "small"])
+@pytest.mark.parametrize(
+    "plan", ["sac_speed", "determinism", "studies", "speed", "small", "learning", "suite"]
+)
 def test_every_plan_composes(plan):
     """Each plan's runs and studies are valid command lines of rlbench.run and rlbench.study."""
     sys.path.insert(0, ROOT)

@@ -97,6 +97,8 @@ def init(cfg: PPOConfig, env: TrainEnv, key: jax.Array) -> PPOState:
     dummy = jnp.zeros((env.observation_size,))
     params = {"actor": actor.init(actor_key, dummy), "critic": critic.init(critic_key, dummy)}
     env_state = jax.vmap(env.reset)(jax.random.split(env_key, cfg.num_envs))
+    if cfg.stagger_starts:  # a key folded from env_key: the reset keys stay those of a plain run
+        env_state = stagger(env_state, jax.random.fold_in(env_key, 1), env.episode_length)
     return PPOState(
         params=params,
         opt_state=optimizer(cfg).init(params),
@@ -109,6 +111,22 @@ def init(cfg: PPOConfig, env: TrainEnv, key: jax.Array) -> PPOState:
         episodes=jnp.zeros((), jnp.int32),
         diverged=jnp.zeros((), bool),
     )
+
+
+def stagger(env_state, key: jax.Array, limit: int):
+    """[E] environment states -> the same, each one's step counter at a uniform draw from
+    0 .. limit - 1, so that its first episode is truncated after limit - counter steps."""
+    count = env_state.episode_length.shape[0]
+    start = jax.random.randint(key, (count,), 0, limit, dtype=env_state.episode_length.dtype)
+    return env_state.replace(episode_length=start)
+
+
+def batch_advantages(cfg: PPOConfig, advantages: jax.Array) -> jax.Array:
+    """[T, E] advantages, normalised over the whole rollout where ``advantage_norm_over`` is
+    ``batch`` (the loss then leaves them as they are); otherwise unchanged."""
+    if cfg.normalize_advantages and cfg.advantage_norm_over == "batch":
+        return ops.normalize(advantages)
+    return advantages
 
 
 def _stats(cfg: PPOConfig, state: PPOState) -> RunningStats | None:
@@ -197,7 +215,7 @@ def loss(cfg: PPOConfig, action_size: int, params: dict, batch: dict, stats) -> 
     mean, log_std = actor.apply(params["actor"], obs)
     log_prob = gaussian_log_prob(batch["action"], mean, log_std)
     adv = batch["advantage"]
-    if cfg.normalize_advantages:
+    if cfg.normalize_advantages and cfg.advantage_norm_over == "minibatch":
         adv = ops.normalize(adv)
     policy_loss, clip_frac = ops.clipped_surrogate(log_prob, batch["log_prob"], adv, cfg.clip_eps)
     value = critic.apply(params["critic"], obs)
@@ -248,6 +266,7 @@ def update(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration=None) -> tu
     stats = _stats(cfg, state)
     next_values = critic.apply(state.params["critic"], apply_stats(stats, traj.final_obs))
     advantages, targets = advantages_and_targets(cfg, traj, next_values)
+    advantages = batch_advantages(cfg, advantages)
     flat = lambda x: x.reshape((cfg.batch_size,) + x.shape[2:])
     batch = {
         "obs": flat(traj.obs),
