@@ -66,15 +66,18 @@ def main(argv=None):
 
     from rlbench.provenance import environment_record
 
-    stop = mp.Event()
-    burners = [mp.Process(target=_burn, args=(stop,)) for _ in range(os.cpu_count() or 2)]
+    # spawned, not forked: this process has imported JAX, and a fork of a process whose XLA
+    # thread pools exist can hang in the child whatever the initialiser
+    ctx = mp.get_context("spawn")
+    stop = ctx.Event()
+    burners = [ctx.Process(target=_burn, args=(stop,)) for _ in range(os.cpu_count() or 2)]
     for b in burners:
         b.start()
     rows = []
     try:
         for which in ("rlbench", "jax"):
-            queue = mp.Queue()
-            child = mp.Process(target=_child, args=(which, args.calls, queue))
+            queue = ctx.Queue()
+            child = ctx.Process(target=_child, args=(which, args.calls, queue))
             t0 = time.perf_counter()
             child.start()
             child.join(args.timeout)
