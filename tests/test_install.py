@@ -9,7 +9,7 @@ import venv
 
 import pytest
 
-pytestmark = pytest.mark.xdist_group("quick")  # after the quick study: its programs are cached
+pytestmark = pytest.mark.xdist_group("quick")  # one worker builds the wheel and venv once
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
