@@ -88,6 +88,9 @@ def test_driver_refuses_a_bad_plan_naming_the_step(tmp_path):
     assert out.returncode != 0 and "step 1 needs" in out.stderr and "overrides" in out.stderr
     out = _drive([str(bad), "--only", "nothing"], tmp_path, check=False)
     assert out.returncode != 0
+    bad.write_text('at_once = 0\n[[step]]\nkind = "script"\nname = "x"\ncmd = "true"\n')
+    out = _drive([str(bad), "--work", str(tmp_path / "w")], tmp_path, check=False)
+    assert out.returncode != 0 and "at_once must be" in out.stderr
 
 
 @pytest.mark.parametrize(

@@ -12,8 +12,11 @@ A plan (TOML) names ``budget_s`` (the whole call; DEADLINE in the environment wi
 - ``kind = "script"``: any command line ``cmd`` (a benchmark script), with ``{out}`` replaced by
   the results folder.
 
-Each step gets at most its ``budget_s`` and never runs into the last ``reserve_s`` (default 100)
-of the call: at its budget it gets SIGTERM, so a run or study finishes its chunk and writes
+``at_once`` (default 1) steps run side by side, in plan order as slots free up, each on an equal
+share of the device's memory (XLA_PYTHON_CLIENT_MEM_FRACTION, 0.9 / at_once): small-batch runs
+leave a GPU mostly idle, so several share it for little loss each (their wall-clocks are then
+contended, and the record says so). Each step gets at most its ``budget_s`` and never runs into
+the last ``reserve_s`` (default 100) of the call: at its budget it gets SIGTERM, so a run or study finishes its chunk and writes
 everything, and a later call with the same ``--work`` (on the same warm machine) resumes it.
 Steps already complete are skipped. Everything the steps wrote, but checkpoints and TensorBoard
 files, is packed into ``<out>/<plan>.tgz``, with ``<out>/<plan>.json`` recording each step's
@@ -30,8 +33,10 @@ import signal
 import subprocess
 import sys
 import tarfile
+import threading
 import time
 import tomllib
+from concurrent.futures import ThreadPoolExecutor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, ROOT)
@@ -49,6 +54,9 @@ def read_plan(path: str) -> dict:
     steps = plan.get("step", [])
     if not steps:
         raise SystemExit(f"drive.py: {path}: no [[step]]")
+    at_once = plan.get("at_once", 1)
+    if not isinstance(at_once, int) or isinstance(at_once, bool) or at_once < 1:
+        raise SystemExit(f"drive.py: {path}: at_once must be a whole number >= 1, got {at_once!r}")
     need = {"run": "overrides", "study": "args", "script": "cmd"}
     for i, s in enumerate(steps):
         kind = s.get("kind")
@@ -123,8 +131,13 @@ def main(argv=None):
     p.add_argument("--work", default=None, help="where steps write (default /tmp/drive_<plan>)")
     p.add_argument("--out", default=os.environ.get("OUT", "benchmarks/results"))
     p.add_argument("--only", default=None, help="comma-separated step names to run, in order")
+    p.add_argument("--at-once", type=int, default=None, help="steps side by side (plan's at_once)")
     args = p.parse_args(argv)
     plan = read_plan(args.plan)
+    if args.at_once is not None:
+        if args.at_once < 1:
+            raise SystemExit(f"drive.py: --at-once must be >= 1, got {args.at_once}")
+        plan["at_once"] = args.at_once
     if args.only:
         names = {s["name"]: s for s in plan["step"]}
         missing = [n for n in args.only.split(",") if n not in names]
@@ -141,8 +154,16 @@ def main(argv=None):
     env = {**os.environ, **{k: str(v) for k, v in plan.get("env", {}).items()}}
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [ROOT, env.get("PYTHONPATH")]))
     log = os.path.join(work, "drive.log")
-    steps = []
-    for step in plan["step"]:
+    at_once = min(plan.get("at_once", 1), len(plan["step"]))
+    if at_once > 1:
+        env.setdefault("XLA_PYTHON_CLIENT_MEM_FRACTION", f"{0.9 / at_once:.3f}")
+    printing = threading.Lock()
+
+    def say(text: str) -> None:
+        with printing:
+            print(f"[drive] {text}", flush=True)
+
+    def one(step: dict) -> dict:
         row = {"name": step["name"], "kind": step["kind"]}
         left = deadline - time.perf_counter() - reserve
         if complete(step, work):
@@ -152,16 +173,20 @@ def main(argv=None):
         else:
             cmd, resumed = command(step, work, out)
             budget = min(float(step.get("budget_s", left)), left)
-            print(f"[drive] {step['name']}: {shlex.join(cmd)} (budget {budget:.0f} s)", flush=True)
+            say(f"{step['name']}: {shlex.join(cmd)} (budget {budget:.0f} s)")
             step_env = {**env, **{k: str(v) for k, v in step.get("env", {}).items()}}
-            row.update(command=shlex.join(cmd), resumed=resumed)
-            row.update(run_step(step, cmd, budget, step_env, log))
+            row.update(command=shlex.join(cmd), resumed=resumed, at_once=at_once)
+            step_log = log if at_once == 1 else os.path.join(work, f"{step['name']}.log")
+            row.update(run_step(step, cmd, budget, step_env, step_log))
             if step["kind"] == "script" and row["returncode"] == 0:
                 os.makedirs(os.path.join(work, step["name"]), exist_ok=True)
                 open(os.path.join(work, step["name"], "done"), "w").close()
             row["status"] = "complete" if complete(step, work) else "stopped or failed"
-        print(f"[drive] {step['name']}: {row['status']}", flush=True)
-        steps.append(row)
+        say(f"{step['name']}: {row['status']}")
+        return row
+
+    with ThreadPoolExecutor(at_once) as pool:
+        steps = list(pool.map(one, plan["step"]))
     from rlbench.provenance import environment_record
 
     record = {**environment_record(sys.argv), "plan": args.plan, "steps": steps}
