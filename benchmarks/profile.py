@@ -248,7 +248,7 @@ def sac_phases(cfg, env) -> tuple[dict, object]:
     from rlbench.networks import TwinQ
 
     actor, critic = sac_learner.networks(cfg, env.action_size)
-    single = TwinQ(cfg.critic_hidden, cfg.activation, num=1)
+    single = TwinQ(cfg.critic_hidden, cfg.activation, num=1, layer_norm=cfg.critic_layer_norm)
     p = SacProbe(cfg, env, actor, critic, single, sac_learner.optimizer(cfg))
     U = cfg.updates_per_step
     phases = {

@@ -151,6 +151,9 @@ class SACConfig:
     update_unroll: int = 1  # updates per iteration of the compiled update loop (scan unroll)
     actor_hidden: tuple = (256, 256)  # actor hidden widths (the study names none; SAC's usual)
     critic_hidden: tuple = (256, 256)  # critic hidden widths
+    # layer normalisation of each critic hidden layer: keeps Q from growing without bound at
+    # high update-to-data ratios (RLPD, Ball et al. 2023); off in the study's SAC
+    critic_layer_norm: bool = False
     activation: str = "relu"  # relu | tanh | elu | silu
     init_alpha: float = 1.0  # initial temperature
     autotune_alpha: bool = True  # learn the temperature toward target_entropy

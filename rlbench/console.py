@@ -136,7 +136,7 @@ class Console:
             self._compile_start, self._hits_before = time.perf_counter(), _cache_hits[0]
             where = cache_dir()
             self.line(
-                "compiling (a configuration's first run compiles for minutes on a CPU; later "
+                "compiling (a configuration's first run compiles for minutes; later "
                 + (f"runs load it from the cache in {where})" if where else "runs compile again)")
             )
             return

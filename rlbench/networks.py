@@ -43,18 +43,24 @@ def orthogonal(scale: float = 1.0):
 
 
 class MLP(nn.Module):
-    """[..., D] -> [..., out]: hidden layers with the activation, a linear output layer."""
+    """[..., D] -> [..., out]: hidden layers with the activation, a linear output layer.
+    ``layer_norm``: each hidden layer's pre-activations are layer-normalised (with a learned scale
+    and offset) before the activation."""
 
     hidden: Sequence[int]
     out: int
     activation: str = "relu"
     out_scale: float = 1.0
+    layer_norm: bool = False
 
     @nn.compact
     def __call__(self, x: jax.Array) -> jax.Array:
         act = ACTIVATIONS[self.activation]
         for width in self.hidden:
-            x = act(nn.Dense(width, kernel_init=orthogonal(jnp.sqrt(2.0)))(x))
+            x = nn.Dense(width, kernel_init=orthogonal(jnp.sqrt(2.0)))(x)
+            if self.layer_norm:
+                x = nn.LayerNorm()(x)
+            x = act(x)
         return nn.Dense(self.out, kernel_init=orthogonal(self.out_scale))(x)
 
 
@@ -113,11 +119,13 @@ class TanhGaussianActor(nn.Module):
 
 class TwinQ(nn.Module):
     """Independent Q networks (two: SAC's twin critics): (obs [..., D], action [..., A]) ->
-    Q values [num, ...]. ``num=1`` is the single-critic ablation the profiler measures."""
+    Q values [num, ...]. ``num=1`` is the single-critic ablation the profiler measures;
+    ``layer_norm`` normalises each hidden layer (MLP)."""
 
     hidden: Sequence[int]
     activation: str = "relu"
     num: int = 2
+    layer_norm: bool = False
 
     @nn.compact
     def __call__(self, obs: jax.Array, action: jax.Array) -> jax.Array:
@@ -130,4 +138,4 @@ class TwinQ(nn.Module):
             out_axes=0,
             axis_size=self.num,
         )
-        return ensemble(self.hidden, 1, self.activation)(x)[..., 0]
+        return ensemble(self.hidden, 1, self.activation, layer_norm=self.layer_norm)(x)[..., 0]

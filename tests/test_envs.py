@@ -116,31 +116,32 @@ def test_hopper_termination_conditions(hopper):
     assert _hopper_done_after(hopper, lambda q: None, fast) == 1.0
 
 
-def test_halfcheetah_truncates_resets_fresh_and_vmaps_over_leading_axes():
-    """One compiled program, vmapped over a [2, 2] batch of environments: HalfCheetah never
-    terminates; the time limit (Gymnasium's 1000 steps by default, 40 here to keep the scan
-    short; the logic does not depend on it) cuts each episode after that many steps (truncated,
-    not terminated); the next state is a fresh random draw, while final_obs holds the
-    transition's real successor."""
+def test_the_time_limit_truncates_resets_fresh_and_vmaps_over_leading_axes():
+    """One compiled program, vmapped over a [2, 2] batch of environments: the time limit
+    (Gymnasium's 1000 steps for every locomotion task, 40 here to keep the scan short; the
+    wrapper's logic does not depend on the body, so the probe task stands in for one) cuts each
+    episode after that many steps (truncated, not terminated); the next state is a fresh random
+    draw, while final_obs holds the transition's real successor. That HalfCheetah itself never
+    terminates is checked against Gymnasium in the parity test."""
     from rlbench.config import EnvConfig
 
     assert EnvConfig(name="halfcheetah").episode_length == 1000
     limit = 40
-    env = envs.TrainEnv(envs.make("halfcheetah"), episode_length=limit)
+    env = envs.TrainEnv(envs.make("pointmass"), episode_length=limit)
     keys = jax.random.split(jax.random.key(0), 4).reshape(2, 2)
 
     def run(key):
         ts0 = env.reset(key)
 
         def body(ts, _):
-            nxt = env.step(ts, jnp.ones(env.action_size))
+            nxt = env.step(ts, jnp.zeros(env.action_size))  # at rest: no termination
             return nxt, (nxt.terminated, nxt.truncated, nxt.done_length, nxt.obs, nxt.final_obs)
 
         ts, out = jax.lax.scan(body, ts0, None, limit + 1)
         return ts0.obs, ts, out
 
     first, ts, (term, trunc, done_len, obs, final_obs) = jax.jit(jax.vmap(jax.vmap(run)))(keys)
-    assert obs.shape == (2, 2, limit + 1, 17)
+    assert obs.shape == (2, 2, limit + 1, env.observation_size)
     assert float(term.sum()) == 0.0
     for i in range(2):
         for j in range(2):
@@ -151,6 +152,30 @@ def test_halfcheetah_truncates_resets_fresh_and_vmaps_over_leading_axes():
             assert not np.allclose(reset, np.asarray(final_obs[i, j, limit - 1]))
             assert not np.allclose(reset, np.asarray(first[i, j]))  # a fresh draw, not a replay
     assert not np.allclose(np.asarray(first[0, 0]), np.asarray(first[1, 1]))
+
+
+@pytest.mark.xdist_group("hopper_step")
+def test_a_reset_that_runs_only_kinematics_steps_as_a_full_forward_pass_would(hopper):
+    """reset_to computes kinematics, not Gymnasium's whole mj_forward: the next step's own
+    forward pass recomputes everything else, so from either reset the next states are equal in
+    every field, bit for bit (float64, the fixture's compiled step)."""
+    from mujoco import mjx
+
+    env, _, step = hopper
+    kin = _hopper_state(hopper, lambda q: q.__setitem__(2, 0.05), lambda v: v.__setitem__(3, 1.5))
+    full = kin.replace(pipeline_state=jax.jit(mjx.forward)(env.sys, kin.pipeline_state))
+    assert not np.array_equal(full.pipeline_state.qacc, kin.pipeline_state.qacc)  # not a no-op
+    # the same body positions (to the last bits: two programs, fused differently)
+    np.testing.assert_allclose(full.pipeline_state.xpos, kin.pipeline_state.xpos, atol=1e-12)
+    action = jnp.asarray([0.4, -0.3, 0.2], jnp.float64)
+    for _ in range(3):
+        kin, full = step(kin, action), step(full, action)
+        for (path, a), b in zip(
+            jax.tree_util.tree_leaves_with_path(kin), jax.tree.leaves(full), strict=True
+        ):
+            np.testing.assert_array_equal(
+                np.asarray(a), np.asarray(b), err_msg=jax.tree_util.keystr(path)
+            )
 
 
 @pytest.mark.xdist_group("hopper_step")

@@ -39,6 +39,37 @@ def test_twin_q_has_two_independent_critics_and_one_for_the_ablation():
     assert one.apply(one.init(jax.random.PRNGKey(1), obs, act), obs, act).shape == (1, 7)
 
 
+def test_layer_norm_critics_match_a_numpy_forward_pass():
+    """With ``layer_norm`` each critic's hidden pre-activations are normalised over the layer
+    (flax's epsilon 1e-6), scaled and shifted before the ReLU; the output layer is plain."""
+    rng = np.random.default_rng(0)
+    obs, act = rng.normal(size=(7, 5)), rng.normal(size=(7, 2))
+    q = TwinQ((16, 8), layer_norm=True)
+    p = q.init(jax.random.PRNGKey(3), obs, act)
+    mlp = {
+        k: jax.tree.map(lambda x: np.asarray(x, np.float64), v)
+        for k, v in p["params"]["VmapMLP_0"].items()
+    }
+    mlp["LayerNorm_0"]["scale"] = rng.uniform(0.5, 2.0, size=(2, 16))  # not the identity
+    mlp["LayerNorm_1"]["bias"] = rng.normal(size=(2, 8))
+    p = {"params": {"VmapMLP_0": mlp}}
+    x = np.concatenate([obs, act], axis=-1)
+    want = []
+    for c in range(2):
+        h = x
+        for i in range(2):
+            h = h @ mlp[f"Dense_{i}"]["kernel"][c] + mlp[f"Dense_{i}"]["bias"][c]
+            h = (h - h.mean(-1, keepdims=True)) / np.sqrt(h.var(-1, keepdims=True) + 1e-6)
+            h = np.maximum(
+                h * mlp[f"LayerNorm_{i}"]["scale"][c] + mlp[f"LayerNorm_{i}"]["bias"][c], 0
+            )
+        want.append((h @ mlp["Dense_2"]["kernel"][c] + mlp["Dense_2"]["bias"][c])[:, 0])
+    got = np.asarray(q.apply(jax.tree.map(lambda a: np.asarray(a, np.float32), p), obs, act))
+    np.testing.assert_allclose(got, np.stack(want), rtol=1e-4, atol=1e-4)
+    plain = TwinQ((16, 8)).init(jax.random.PRNGKey(3), obs, act)
+    assert "LayerNorm_0" not in plain["params"]["VmapMLP_0"]
+
+
 def _qr_calls(fn, *args) -> list[tuple[int, ...]]:
     """The operand shapes of every LAPACK QR the compiled program of ``fn`` calls on the CPU."""
     import re
@@ -63,3 +94,15 @@ def test_vmapped_init_runs_each_qr_on_one_matrix():
     assert shapes and all(len(s) == 2 for s in shapes), shapes
     batched = _qr_calls(jax.vmap(lambda k: jax.nn.initializers.orthogonal()(k, (256, 256))), keys)
     assert batched == [(5, 256, 256)]
+
+
+def test_the_sac_option_puts_layer_norm_in_both_critics_and_not_the_actor():
+    from rlbench.algos import sac_learner
+    from rlbench.config import SACConfig
+
+    obs, act = np.zeros((3, 5)), np.zeros((3, 2))
+    cfg = SACConfig(critic_layer_norm=True, critic_hidden=(16,), actor_hidden=(16,))
+    actor, critic = sac_learner.networks(cfg, 2)
+    mlp = critic.init(jax.random.PRNGKey(0), obs, act)["params"]["VmapMLP_0"]
+    assert mlp["LayerNorm_0"]["scale"].shape == (2, 16)  # one per critic
+    assert "LayerNorm_0" not in actor.init(jax.random.PRNGKey(0), obs)["params"]["MLP_0"]

@@ -34,7 +34,7 @@ class SACLearner:
 def networks(cfg: SACConfig, action_size: int) -> tuple[TanhGaussianActor, TwinQ]:
     return (
         TanhGaussianActor(cfg.actor_hidden, action_size, cfg.activation),
-        TwinQ(cfg.critic_hidden, cfg.activation),
+        TwinQ(cfg.critic_hidden, cfg.activation, layer_norm=cfg.critic_layer_norm),
     )
 
 

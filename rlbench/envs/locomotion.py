@@ -179,7 +179,13 @@ class MjxLocomotion(Env):
     def reset_to(self, qpos: jax.Array, qvel: jax.Array) -> State:
         """State at the given joint positions [nq] and velocities [nv] (gymnasium's set_state)."""
         data = mjx.make_data(self.sys).replace(qpos=qpos, qvel=qvel)
-        data = mjx.forward(self.sys, data)
+        # Gymnasium's set_state runs mj_forward; only its kinematics (body positions) are read
+        # before the next step, whose own forward pass recomputes everything else from qpos and
+        # qvel (the solver warm-starts from qacc_warmstart, which forward never writes), so the
+        # trajectory is bit-identical. Kinematics alone keeps a second copy of the constraint
+        # solver out of every program that resets: the initial states' and the auto-reset's
+        # inside each training step (tests/test_envs.py compares the two resets' next steps).
+        data = mjx.kinematics(self.sys, data)
         zero = jnp.zeros((), dtype=qpos.dtype)
         metrics = {k: zero for k in INFO_KEYS}
         metrics.update(self._pose(data))
