@@ -75,9 +75,13 @@ def _pm(mean, std) -> str:
 def run_rows() -> list[str]:
     rows = [
         "| run | algo | env | form | solver | seeds | steps per seed | MJX | Gymnasium | card "
+        "| Gymnasium episodes: min / median / max (failed) | card "
         "| compile + training s | per trial s | date | commit |",
-        "|---|---|---|---|---|---:|---:|---:|---:|---|---:|---:|---|---|",
+        "|---|---|---|---|---|---:|---:|---:|---:|---:|---|---:|---:|---|---|",
     ]
+    sys.path.insert(0, ROOT)
+    from rlbench.report import episode_spread
+
     paths = sorted(glob.glob(os.path.join(RESULTS, "runs", "**", "summary.json"), recursive=True))
     for path in paths:
         d = os.path.dirname(path)
@@ -88,14 +92,20 @@ def run_rows() -> list[str]:
             g = _read(gym_path)
             within = g["within_tolerance_per_seed"]
             gym = f"{_pm(g['gymnasium_mean'], g['gymnasium_std'])} ({sum(within)}/{len(within)})"
+            sp = episode_spread(g["gymnasium_returns"])
+            q = sp["quantiles"]
+            episodes = (
+                f"{q[0]:,.0f} / {q[2]:,.0f} / {q[-1]:,.0f} "
+                f"({100 * sp['failed_share']:.0f}% of {sp['episodes']})"
+            )
         else:
-            gym = "not checked"
+            gym = episodes = "not checked"
         wall = s["compile_seconds"] + s["run_seconds"]
         steps = f"{s['env_steps_per_seed']:,}" + ("" if s["complete"] else " (stopped)")
         rows.append(
             f"| [{rel}](../benchmarks/results/{rel}/) | {s['algo']} | {s['env']} | {_form(cfg)} "
             f"| {_solver(cfg)} | {s['seeds']} | {steps} "
-            f"| {_pm(s['final_return_mean'], s['final_return_std'])} | {gym} "
+            f"| {_pm(s['final_return_mean'], s['final_return_std'])} | {gym} | {episodes} "
             f"| {s['device']['device_kind']} | {s['compile_seconds']:,.0f} + {s['run_seconds']:,.0f} "
             f"| {wall / s['seeds']:,.0f} | {s['date'][:10]} | {s['git_revision'][:7]} |"
         )
@@ -136,49 +146,227 @@ def shape_rows() -> list[tuple[str, int, int, list[float]]]:
     return sorted(out, key=lambda r: r[2])
 
 
+ABLATION = "runs/ppo_hopper_ablation_h200"
+# the one-environment form and the study's GPU form at an earlier commit, beside the ablation
+REFERENCES = ("runs/paper_ppo_hopper_cpu", "runs/paper_ppo_hopper_x256_4x8_h200")
+CHECKPOINTS = (124_928, 249_856, 499_712, 999_424)  # evaluation steps every run shares
+
+
+def eval_curve(run_dir: str) -> dict[int, list[float]]:
+    """{env steps per seed: each seed's deterministic evaluation return} from metrics.csv(.gz)."""
+    import csv
+    import gzip
+    import math
+
+    path = os.path.join(run_dir, "metrics.csv.gz")
+    opener = gzip.open if os.path.exists(path) else open
+    path = path if os.path.exists(path) else os.path.join(run_dir, "metrics.csv")
+    curve: dict[int, list[float]] = {}
+    with opener(path, "rt") as f:
+        for row in csv.DictReader(f):
+            value = float(row["eval_return"] or "nan")
+            if not math.isnan(value):
+                curve.setdefault(int(float(row["env_steps"])), []).append(value)
+    return curve
+
+
+def _factor(rel: str, cfg: dict) -> str:
+    a = cfg["algo"]
+    if rel in REFERENCES:
+        return "one environment" if a["num_envs"] == 1 else "study's GPU form, earlier commit"
+    parts = [f"solver {_solver(cfg)}"]
+    if a.get("stagger_starts"):
+        parts.append("staggered starts")
+    if a.get("advantage_norm_over", "minibatch") == "batch":
+        parts.append("advantages normalised over the rollout")
+    return ", ".join(parts)
+
+
+def ablation_rows() -> list[tuple[str, dict, dict, dict[int, list[float]]]]:
+    """(run, config, summary, evaluation curve) of the Hopper PPO ablation and its references."""
+    dirs = [os.path.join(RESULTS, r) for r in REFERENCES]
+    dirs += sorted(
+        os.path.dirname(p) for p in glob.glob(os.path.join(RESULTS, ABLATION, "*", "summary.json"))
+    )
+    out = []
+    for d in dirs:
+        if os.path.exists(os.path.join(d, "summary.json")):
+            rel = os.path.relpath(d, RESULTS)
+            out.append((rel, _config(d), _read(os.path.join(d, "summary.json")), eval_curve(d)))
+    return out
+
+
+def _mean_ci(values: list[float]) -> tuple[float, float, float]:
+    """Mean over seeds and its 95% bootstrap interval."""
+    import numpy as np
+
+    sys.path.insert(0, ROOT)
+    from rlbench.analysis.stats import stratified_bootstrap_ci
+
+    x = np.asarray(values, float)
+    lo, hi = stratified_bootstrap_ci(x, statistic=np.mean)
+    return float(x.mean()), lo, hi
+
+
 def shape_figure(path: str) -> None:
-    """Final return against rollout shape (docs/rollout_shape.png): each seed, and the mean."""
+    """docs/rollout_shape.png: the study PPO's return on Hopper against how its 2,048 samples per
+    update are collected, at the first evaluation every run reached (mean over seeds with its 95%
+    bootstrap interval, and each seed), and each run's evaluation curve (mean over seeds)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = shape_rows()
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    for i, (*_, finals) in enumerate(rows):
-        ax.scatter([i] * len(finals), finals, color="tab:blue", alpha=0.6)
-        ax.plot([i - 0.2, i + 0.2], [sum(finals) / len(finals)] * 2, color="tab:blue", lw=2)
-    ax.set_xticks(range(len(rows)), [f"{e} envs x {t}" for _, e, t, _ in rows])
-    ax.set_ylabel("final return (98,304 steps)")
-    ax.set_title("Study PPO on Hopper: 2,048 samples per update, other shapes")
-    ax.grid(alpha=0.3)
+    rows = ablation_rows()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
+    at = CHECKPOINTS[0]
+    ticks = []
+    for rel, cfg, _, curve in rows:
+        steps = sorted(curve)
+        right.plot(
+            steps,
+            [sum(curve[k]) / len(curve[k]) for k in steps],
+            marker=".",
+            label=_label(rel, cfg),
+        )
+        seeds = curve.get(at, [])
+        if not seeds:
+            continue
+        i = len(ticks)
+        ticks.append(_label(rel, cfg))
+        mean, lo, hi = _mean_ci(seeds)
+        left.errorbar(
+            [i], [mean], yerr=[[mean - lo], [hi - mean]], fmt="o", color="tab:blue", capsize=4
+        )
+        left.scatter([i] * len(seeds), seeds, color="tab:gray", alpha=0.5, s=12)
+    left.set_xticks(range(len(ticks)), ticks, rotation=35, ha="right", fontsize=7)
+    left.set_ylabel(f"evaluation return at {at:,} steps")
+    left.set_title("Return against rollout shape (95% interval)", fontsize=9)
+    right.set_xlabel("environment steps per seed")
+    right.set_ylabel("evaluation return (mean over seeds)")
+    right.set_title("Learning curves", fontsize=9)
+    right.legend(fontsize=6)
+    for ax in (left, right):
+        ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
 
+def _label(rel: str, cfg: dict) -> str:
+    a = cfg["algo"]
+    name = f"{a['num_envs']} x {a['rollout_steps']}"
+    if rel in REFERENCES:
+        return name + (" (CPU)" if a["num_envs"] == 1 else " (earlier)")
+    extra = {"model": " model solver"}.get(_solver(cfg), "")
+    if a.get("stagger_starts"):
+        extra += " staggered"
+    if a.get("advantage_norm_over", "minibatch") == "batch":
+        extra += " batch-norm adv"
+    return name + extra
+
+
 def shape_section() -> list[str]:
-    rows = shape_rows()
     lines = [
         "## PPO's rollout shape on Hopper",
         "",
-        "The study's PPO with GAE on Hopper, the same hyperparameters and 2,048 samples per update "
-        "collected as different numbers of environments x steps, solver capped, 98,304 steps per "
-        f"seed on the CPU ([{SHAPES}](../benchmarks/results/{SHAPES}/), `run.sh` there has the "
-        "commands). Longer segments learn faster at this small scale. The 1M-step, 5-seed "
-        "ablation on a GPU (shapes, the solver cap, staggered starts, advantages normalised "
-        "over the rollout) is `benchmarks/plans/learning.toml`, not yet run.",
+        "The study's PPO with GAE on Hopper, 5 seeds, its hyperparameters and 2,048 samples per "
+        "update throughout, collected as environments x steps per environment. One factor at a "
+        "time: the rollout shape (solver capped), and at the study's GPU shape, 256 x 8, the "
+        "solver cap off, episodes started at staggered points of their time limit "
+        "(`algo.stagger_starts`) and advantages normalised over the whole rollout instead of each "
+        "minibatch (`algo.advantage_norm_over=batch`). Returns are each seed's deterministic "
+        "evaluation at the steps named (mean ± std over seeds). The GPU runs are "
+        f"[{ABLATION}](../benchmarks/results/{ABLATION}/), from "
+        "`benchmarks/plans/learning.toml` on one H200 "
+        "([ppo_hopper_ablation_h200.json](../benchmarks/results/ppo_hopper_ablation_h200.json)); "
+        "six of them shared the GPU for most of their training, so their wall-clocks above are "
+        "contended. Those that stopped early resume from their checkpoints with the same plan.",
         "",
-        "![final return against rollout shape](rollout_shape.png)",
+        "What the runs show: at 256 x 8 none of the three factors moves the return off the others "
+        "at any shared step, and with the solver cap off the run ends at 1M steps where the "
+        "capped runs did. The rollout shape does: segments of 32 or 64 steps score above every "
+        "8-step run at each step they share (32 and 64 steps do not differ at the first "
+        "evaluation), and the one-environment form, 2,048 steps per segment, above all of them. "
+        "A segment of 8 steps ends long before GAE's horizon (about 17 steps at gamma 0.99, "
+        "lambda 0.95), so nearly every advantage leans on the value function's bootstrap, which "
+        "is poorest early in training; both variants bootstrap truncated "
+        "segments from V of the last state (`rlbench/ops.py`, tested against a NumPy loop). "
+        "Whether a parallel form of 16 or more steps per segment reaches the one-environment "
+        "return at 1M steps is what the plan's remaining runs measure (16 x 128, 8 x 256, and "
+        "64 x 32 and 32 x 64 carried on to 1M); until they have run, the study's GPU presets "
+        "keep 256 x 8, and on Hopper they learn less than the study's one-environment PPO.",
+        "",
+        "![return against rollout shape](rollout_shape.png)",
+        "",
+        "| run | form | factor | card | steps reached | "
+        + " | ".join(f"at {c:,}" for c in CHECKPOINTS)
+        + " |",
+        "|---|---|---|---|---:|" + "---:|" * len(CHECKPOINTS),
+    ]
+    for rel, cfg, s, curve in ablation_rows():
+        cells = []
+        for c in CHECKPOINTS:
+            v = curve.get(c)
+            cells.append(_pm(sum(v) / len(v), _std(v)) if v else "")
+        lines.append(
+            f"| [{rel}](../benchmarks/results/{rel}/) | {_form(cfg)} | {_factor(rel, cfg)} "
+            f"| {s['device']['device_kind']} | {s['env_steps_per_seed']:,} | "
+            + " | ".join(cells)
+            + " |"
+        )
+    lines += [
+        "",
+        "At a smaller scale, on the CPU, 98,304 steps per seed with the solver capped "
+        f"([{SHAPES}](../benchmarks/results/{SHAPES}/), `run.sh` there has the commands):",
         "",
         "| shape | seeds | final returns |",
         "|---|---:|---|",
     ]
-    for _, envs, steps, finals in rows:
+    for _, envs, steps, finals in shape_rows():
         lines.append(
             f"| {envs} envs x {steps} | {len(finals)} | {', '.join(f'{x:,.0f}' for x in finals)} |"
         )
     return lines
+
+
+def sac_hopper_section() -> list[str]:
+    """Each SAC Hopper run's seeds: the best evaluation in training, where it came, and the last."""
+    lines = [
+        "## SAC on Hopper: best against final",
+        "",
+        "Each seed's best deterministic evaluation in training, the steps where it came, and its "
+        "final one. A seed that peaks and then falls ends below what it reached: the gap between "
+        "the two columns is what the study SAC Hopper loses late. Runs that try to keep the peak "
+        "(layer-normalised critics, the target entropy, two updates per step, the modern SAC "
+        "presets) are `benchmarks/plans/sac_hopper.toml`.",
+        "",
+        "| run | seed | best | at steps | final | final - best |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for path in sorted(
+        glob.glob(os.path.join(RESULTS, "runs", "**", "summary.json"), recursive=True)
+    ):
+        d = os.path.dirname(path)
+        s = _read(path)
+        if s["algo"] != "sac" or s["env"] != "hopper":
+            continue
+        rel = os.path.relpath(d, RESULTS)
+        curve = eval_curve(d)
+        steps = sorted(curve)
+        for seed in range(s["seeds"]):
+            at = max(steps, key=lambda k: curve[k][seed])
+            best, final = curve[at][seed], curve[steps[-1]][seed]
+            lines.append(
+                f"| [{rel}](../benchmarks/results/{rel}/) | {seed} | {best:,.0f} | {at:,} "
+                f"| {final:,.0f} | {final - best:,.0f} |"
+            )
+    return lines
+
+
+def _std(values: list[float]) -> float:
+    m = sum(values) / len(values)
+    return (sum((x - m) ** 2 for x in values) / len(values)) ** 0.5
 
 
 def render() -> str:
@@ -190,6 +378,8 @@ def render() -> str:
             *run_rows(),
             "",
             *shape_section(),
+            "",
+            *sac_hopper_section(),
             "",
             "## Benchmark records",
             "",
