@@ -281,11 +281,12 @@ def shape_section() -> list[str]:
         "`benchmarks/plans/learning.toml` on one H200 "
         "([ppo_hopper_ablation_h200.json](../benchmarks/results/ppo_hopper_ablation_h200.json)); "
         "six of them shared the GPU for most of their training, so their wall-clocks above are "
-        "contended. Those that stopped early resume from their checkpoints with the same plan.",
+        "contended. Those that stopped before 1M steps are the plan's to run again; their "
+        "checkpoints were not kept, so they start over.",
         "",
         "What the runs show: at 256 x 8 none of the three factors moves the return off the others "
-        "at any shared step, and with the solver cap off the run ends at 1M steps where the "
-        "capped runs did. The rollout shape does: segments of 32 or 64 steps score above every "
+        "at any shared step, and the run with the solver cap off, the only 256 x 8 run to reach "
+        "1M steps, ends far below the one-environment form. The rollout shape does: segments of 32 or 64 steps score above every "
         "8-step run at each step they share (32 and 64 steps do not differ at the first "
         "evaluation), and the one-environment form, 2,048 steps per segment, above all of them. "
         "A segment of 8 steps ends long before GAE's horizon (about 17 steps at gamma 0.99, "

@@ -29,3 +29,7 @@ def _configs_from_a_source_checkout() -> None:
 
 
 _configs_from_a_source_checkout()
+
+from rlbench import blas_threads as _blas_threads  # noqa: E402  (before jaxlib loads LAPACK)
+
+_blas_threads.limit()

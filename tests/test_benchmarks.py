@@ -245,3 +245,18 @@ def test_brax_compare_chunks_cover_every_iteration(iterations, chunks, expected)
     assert n == expected
     assert iterations % n == 0
     assert iterations == 1 or iterations // n >= 2
+
+
+def test_init_under_load_small(tmp_path):
+    path = tmp_path / "init.json"
+    script = os.path.join(ROOT, "benchmarks", "init_under_load.py")
+    args = ["--calls", "3", "--load", "0", "--timeout", "240", "--out", str(path)]
+    _run([script, *args, "--variants", "rlbench,control"], tmp_path)
+    record = json.loads(path.read_text())
+    assert record["load_processes"] == 0 and record["command"].startswith("python")
+    rows = record["results"]
+    assert [r["variant"] for r in rows] == ["rlbench", "control"]
+    assert all(not r["hung"] and r["calls"] == 3 and 0 < r["median_s"] <= r["max_s"] for r in rows)
+    assert rows[0]["openblas_threads"] == "1"
+    bad = _run([script, "--variants", "rlbench,nope"], tmp_path, check=False)
+    assert bad.returncode == 2 and "--variants: nope; allowed: rlbench," in bad.stderr
