@@ -3,11 +3,10 @@
 jaxlib's CPU LAPACK kernels (QR in the orthogonal initialiser; Cholesky and triangular solves in
 MJX's solver, where ``rlbench.envs.cpu_lapack`` keeps them) call SciPy's OpenBLAS. Left alone,
 OpenBLAS starts one thread per core, and those threads spin for work beside XLA's own pool: on a
-2-core machine a vmapped initialisation of an actor and twin critics then stalls for seconds per
-call, or does not finish in minutes, on a quiet machine and a loaded one alike; with one OpenBLAS
-thread its calls take what a LAPACK-free program of the same size takes
-(``benchmarks/init_under_load.py``, docs/performance.md, "CPU hangs guarded"). XLA already runs
-the calls of a vmapped batch in parallel, so one thread per call costs nothing there.
+loaded 2-core machine (a CI runner beside other jobs) 100 vmapped initialisations of an actor and
+twin critics did not finish in 200 s; with one OpenBLAS thread they took 18 s, per call what a
+LAPACK-free program of the same size takes, and on a quiet machine one thread costs nothing
+(``benchmarks/init_under_load.py``; docs/performance.md, "CPU hangs guarded").
 
 ``limit()`` runs when rlbench is imported: it sets ``OPENBLAS_NUM_THREADS=1`` unless the user
 set it, which takes effect because jaxlib loads SciPy's LAPACK on its first call; where SciPy's

@@ -1,6 +1,6 @@
 """rlbench limits SciPy's OpenBLAS, which jaxlib's CPU LAPACK kernels call, to one thread: with a
 thread per core its threads spin beside XLA's pool and a vmapped initialisation stalls for
-seconds to minutes on a 2-core machine (benchmarks/init_under_load.py measures it). Checked in
+minutes on a loaded 2-core machine (benchmarks/init_under_load.py measures it). Checked in
 the library's own thread count, each case in a fresh interpreter, not with a deadline."""
 
 import json
