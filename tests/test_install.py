@@ -56,6 +56,18 @@ def _env():
     return {**env, "JAX_PLATFORMS": "cpu"}
 
 
+def _in_venv(env_dir, command, *args, cwd, timeout=300):
+    """A command of the fresh venv (``bin/<command>``) run in ``cwd``, its output captured."""
+    return subprocess.run(
+        [str(env_dir / "bin" / command), *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env=_env(),
+        timeout=timeout,
+    )
+
+
 def test_the_wheel_carries_the_configs(installed):
     import zipfile
 
@@ -76,14 +88,7 @@ def test_the_wheel_carries_the_configs(installed):
 )
 def test_every_console_script_answers_help(installed, script, tmp_path):
     env_dir, _ = installed
-    out = subprocess.run(
-        [str(env_dir / "bin" / script), "--help"],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        env=_env(),
-        timeout=300,
-    )
+    out = _in_venv(env_dir, script, "--help", cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "rlbench" in (out.stdout + out.stderr).lower()
 
@@ -94,21 +99,12 @@ def test_the_installed_package_runs_the_main_job_outside_the_repository(installe
     from tests.test_study import check_quick_study
 
     env_dir, _ = installed
-    where = subprocess.run(
-        [str(env_dir / "bin" / "python"), "-c", "import rlbench; print(rlbench.__file__)"],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        env=_env(),
+    where = _in_venv(
+        env_dir, "python", "-c", "import rlbench; print(rlbench.__file__)", cwd=tmp_path
     ).stdout
     assert str(env_dir) in where and ROOT not in where  # the wheel's copy, not the checkout
-    out = subprocess.run(
-        [str(env_dir / "bin" / "rlbench-study"), "study=quick", "out_dir=studies"],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        env=_env(),
-        timeout=1500,
+    out = _in_venv(
+        env_dir, "rlbench-study", "study=quick", "out_dir=studies", cwd=tmp_path, timeout=1500
     )
     assert out.returncode == 0, out.stderr[-3000:]
     check_quick_study(tmp_path / "studies")
