@@ -21,8 +21,10 @@ def quiet() -> None:
     """Silence what dependencies print at import and start-up that says nothing to a user: the
     MJX warp back-end's import failure (rlbench uses the JAX back-end), JAX's note about absent
     TPU libraries, MuJoCo's and Gymnasium's deprecation warnings (rlbench keeps v4 semantics on
-    purpose), absl's INFO logging. Then turn on JAX's persistent compilation cache."""
+    purpose), absl's INFO logging, and a late storage callback onto a closed event loop
+    (``drop_closed_loop_callbacks``). Then turn on JAX's persistent compilation cache."""
     os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "2")
+    drop_closed_loop_callbacks()
     try:  # gymnasium puts its own warning filter first when imported: ours go in front of it
         import gymnasium  # noqa: F401
     except ImportError:
@@ -50,6 +52,36 @@ def quiet() -> None:
     except (ImportError, AttributeError):
         pass
     enable_compilation_cache()
+
+
+def is_closed_loop_callback(exc_type, exc, tb) -> bool:
+    """Whether an exception is a native library's completion callback landing on an asyncio loop
+    that is already closed: ``RuntimeError('Event loop is closed')`` raised in
+    ``loop.call_soon_threadsafe`` called straight from native code (the traceback starts there).
+    When a checkpoint save fails (a full disk), orbax closes its loop while tensorstore still has
+    writes in flight; each that completes later prints this traceback after rlbench has already
+    said what failed and kept the last complete checkpoint."""
+    return (
+        exc_type is RuntimeError
+        and str(exc) == "Event loop is closed"
+        and tb is not None
+        and tb.tb_frame.f_code.co_name == "call_soon_threadsafe"
+    )
+
+
+def drop_closed_loop_callbacks() -> None:
+    """Let ``sys.excepthook`` skip ``is_closed_loop_callback`` exceptions; everything else
+    goes to the hook that was there before."""
+    previous = sys.excepthook
+    if getattr(previous, "_rlbench_closed_loop_filter", False):
+        return
+
+    def hook(exc_type, exc, tb):
+        if not is_closed_loop_callback(exc_type, exc, tb):
+            previous(exc_type, exc, tb)
+
+    hook._rlbench_closed_loop_filter = True
+    sys.excepthook = hook
 
 
 def cache_dir() -> str | None:

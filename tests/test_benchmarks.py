@@ -257,6 +257,7 @@ def test_init_under_load_small(tmp_path):
     rows = record["results"]
     assert [r["variant"] for r in rows] == ["rlbench", "control"]
     assert all(not r["hung"] and r["calls"] == 3 and 0 < r["median_s"] <= r["max_s"] for r in rows)
-    assert rows[0]["openblas_threads"] == "1"
+    # rlbench's one thread, unless this test process was given a count of its own
+    assert rows[0]["openblas_threads"] == os.environ.get("OPENBLAS_NUM_THREADS", "1")
     bad = _run([script, "--variants", "rlbench,nope"], tmp_path, check=False)
     assert bad.returncode == 2 and "--variants: nope; allowed: rlbench," in bad.stderr

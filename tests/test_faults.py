@@ -219,3 +219,43 @@ def test_a_report_of_a_run_whose_seeds_all_diverged(finished, tmp_path):
     text = open(tmp_path / "report" / "report.md").read()
     assert "every seed diverged" in text
     json.loads(open(os.path.join(d, "summary.json")).read())  # still valid JSON
+
+
+def test_a_late_callback_onto_a_closed_loop_is_dropped_and_other_errors_are_not(capsys):
+    """What tensorstore does when a failed save's loop is closed: it calls the loop's
+    call_soon_threadsafe from native code, and the RuntimeError reaches sys.excepthook. The
+    entry points' hook drops exactly that; another error, or the same message raised from
+    Python code, still prints."""
+    import asyncio
+    import ctypes
+
+    from rlbench import console
+
+    loop = asyncio.new_event_loop()
+    loop.close()
+    call = ctypes.pythonapi.PyObject_CallObject
+    call.restype, call.argtypes = ctypes.py_object, [ctypes.py_object, ctypes.py_object]
+    try:
+        call(loop.call_soon_threadsafe, (print,))  # a callable invoked from C, as tensorstore does
+    except RuntimeError as e:
+        late = (type(e), e, e.__traceback__.tb_next)  # the frames from the C call down
+    assert console.is_closed_loop_callback(*late)
+    try:
+        loop.call_soon_threadsafe(print)  # from Python code: the traceback starts here
+    except RuntimeError as e:
+        from_python = (type(e), e, e.__traceback__)
+    assert not console.is_closed_loop_callback(*from_python)
+    previous = sys.excepthook
+    try:
+        console.drop_closed_loop_callbacks()
+        console.drop_closed_loop_callbacks()  # once only, however often the entry points call it
+        assert sys.excepthook._rlbench_closed_loop_filter
+        sys.excepthook(*late)
+        assert capsys.readouterr().err == ""
+        sys.excepthook(*from_python)
+        err = capsys.readouterr().err
+        assert "Event loop is closed" in err and "Traceback" in err
+        sys.excepthook(ValueError, ValueError("another error"), None)
+        assert "another error" in capsys.readouterr().err
+    finally:
+        sys.excepthook = previous
