@@ -18,6 +18,7 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
 DOC = os.path.join(ROOT, "docs", "results.md")
+sys.path.insert(0, ROOT)  # rlbench from this checkout, installed or not
 
 HEADER = """# Results
 
@@ -38,6 +39,12 @@ replayed: `python -m rlbench.evaluate DIR --gymnasium`) and `gymnasium_eval.json
   processes'); per trial = that divided by the seeds. A CPU's figure was measured beside other
   work unless the run's notes say otherwise; only a GPU figure with its card is a cost figure.
 """
+
+
+def run_dirs() -> list[str]:
+    """Every run directory (one with a summary.json) under benchmarks/results/runs/, sorted."""
+    paths = glob.glob(os.path.join(RESULTS, "runs", "**", "summary.json"), recursive=True)
+    return sorted(os.path.dirname(p) for p in paths)
 
 
 def _read(path: str):
@@ -74,17 +81,15 @@ def _pm(mean, std) -> str:
 
 def run_rows() -> list[str]:
     rows = [
-        "| run | algo | env | form | solver | seeds | steps per seed | MJX | Gymnasium | card "
+        "| run | algo | env | form | solver | seeds | steps per seed | MJX | Gymnasium "
         "| Gymnasium episodes: min / median / max (failed) | card "
         "| compile + training s | per trial s | date | commit |",
         "|---|---|---|---|---|---:|---:|---:|---:|---:|---|---:|---:|---|---|",
     ]
-    sys.path.insert(0, ROOT)
     from rlbench.report import episode_spread
 
-    paths = sorted(glob.glob(os.path.join(RESULTS, "runs", "**", "summary.json"), recursive=True))
-    for path in paths:
-        d = os.path.dirname(path)
+    for d in run_dirs():
+        path = os.path.join(d, "summary.json")
         s, cfg = _read(path), _config(d)
         rel = os.path.relpath(d, RESULTS)
         gym_path = os.path.join(d, "gymnasium_eval.json")
@@ -153,20 +158,17 @@ CHECKPOINTS = (124_928, 249_856, 499_712, 999_424)  # evaluation steps every run
 
 
 def eval_curve(run_dir: str) -> dict[int, list[float]]:
-    """{env steps per seed: each seed's deterministic evaluation return} from metrics.csv(.gz)."""
-    import csv
-    import gzip
-    import math
+    """{env steps per seed: each seed's deterministic evaluation return, in seed order} from the
+    run's metrics (``rlbench.results.read_metrics``)."""
+    import numpy as np
 
-    path = os.path.join(run_dir, "metrics.csv.gz")
-    opener = gzip.open if os.path.exists(path) else open
-    path = path if os.path.exists(path) else os.path.join(run_dir, "metrics.csv")
+    from rlbench.results import read_metrics
+
+    m = read_metrics(run_dir)
+    ev, steps = m["eval_return"], m["env_steps"]
     curve: dict[int, list[float]] = {}
-    with opener(path, "rt") as f:
-        for row in csv.DictReader(f):
-            value = float(row["eval_return"] or "nan")
-            if not math.isnan(value):
-                curve.setdefault(int(float(row["env_steps"])), []).append(value)
+    for seed, i in zip(*np.nonzero(np.isfinite(ev)), strict=True):  # seed-major, as in the file
+        curve.setdefault(int(steps[seed, i]), []).append(float(ev[seed, i]))
     return curve
 
 
@@ -200,7 +202,6 @@ def _mean_ci(values: list[float]) -> tuple[float, float, float]:
     """Mean over seeds and its 95% bootstrap interval."""
     import numpy as np
 
-    sys.path.insert(0, ROOT)
     from rlbench.analysis.stats import stratified_bootstrap_ci
 
     x = np.asarray(values, float)
@@ -267,6 +268,8 @@ def _label(rel: str, cfg: dict) -> str:
 
 
 def shape_section() -> list[str]:
+    import numpy as np
+
     lines = [
         "## PPO's rollout shape on Hopper",
         "",
@@ -309,7 +312,7 @@ def shape_section() -> list[str]:
         cells = []
         for c in CHECKPOINTS:
             v = curve.get(c)
-            cells.append(_pm(sum(v) / len(v), _std(v)) if v else "")
+            cells.append(_pm(float(np.mean(v)), float(np.std(v))) if v else "")
         lines.append(
             f"| [{rel}](../benchmarks/results/{rel}/) | {_form(cfg)} | {_factor(rel, cfg)} "
             f"| {s['device']['device_kind']} | {s['env_steps_per_seed']:,} | "
@@ -345,11 +348,8 @@ def sac_hopper_section() -> list[str]:
         "| run | seed | best | at steps | final | final - best |",
         "|---|---:|---:|---:|---:|---:|",
     ]
-    for path in sorted(
-        glob.glob(os.path.join(RESULTS, "runs", "**", "summary.json"), recursive=True)
-    ):
-        d = os.path.dirname(path)
-        s = _read(path)
+    for d in run_dirs():
+        s = _read(os.path.join(d, "summary.json"))
         if s["algo"] != "sac" or s["env"] != "hopper":
             continue
         rel = os.path.relpath(d, RESULTS)
@@ -363,11 +363,6 @@ def sac_hopper_section() -> list[str]:
                 f"| {final:,.0f} | {final - best:,.0f} |"
             )
     return lines
-
-
-def _std(values: list[float]) -> float:
-    m = sum(values) / len(values)
-    return (sum((x - m) ** 2 for x in values) / len(values)) ** 0.5
 
 
 def render() -> str:

@@ -43,3 +43,31 @@ def test_no_file_speaks_of_how_the_project_was_made():
             if pattern.search(f.read()):
                 found.append(path)
     assert not found, found
+
+
+def _cells(row: str) -> int:
+    """Cells of a Markdown table row, not counting escaped pipes inside a cell."""
+    return len(re.split(r"(?<!\\)\|", row.strip().strip("|")))
+
+
+def test_every_table_in_the_docs_has_as_many_headers_as_columns():
+    """A generated or hand-written table whose header names more or fewer columns than its rows
+    hold labels every column after the slip wrongly."""
+    bad = []
+    for name in ["README.md", *(os.path.join("docs", f) for f in os.listdir(f"{ROOT}/docs"))]:
+        if not name.endswith(".md"):
+            continue
+        lines = open(os.path.join(ROOT, name)).read().splitlines()
+        for i in range(1, len(lines)):
+            if re.fullmatch(r"\|(\s*:?-+:?\s*\|)+", lines[i].strip()) and lines[i - 1].startswith(
+                "|"
+            ):
+                width = _cells(lines[i])
+                j = i + 1
+                while j < len(lines) and lines[j].startswith("|"):
+                    if _cells(lines[j]) != width:
+                        bad.append(f"{name}:{j + 1}")
+                    j += 1
+                if _cells(lines[i - 1]) != width:
+                    bad.append(f"{name}:{i} (header)")
+    assert not bad, bad
