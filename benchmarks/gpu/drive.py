@@ -44,6 +44,13 @@ GRACE_S = 90  # after SIGTERM: the chunk in flight, the checkpoint and the summa
 KINDS = ("run", "study", "script")
 
 
+def check_at_once(value, where: str) -> int:
+    """``value`` as the number of steps to run side by side, or a one-line error naming ``where``."""
+    if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+        raise SystemExit(f"drive.py: {where} must be a whole number >= 1, got {value!r}")
+    return value
+
+
 def read_plan(path: str) -> dict:
     """The plan file, checked: every step has a known kind, a name and what its kind needs."""
     try:
@@ -54,9 +61,7 @@ def read_plan(path: str) -> dict:
     steps = plan.get("step", [])
     if not steps:
         raise SystemExit(f"drive.py: {path}: no [[step]]")
-    at_once = plan.get("at_once", 1)
-    if not isinstance(at_once, int) or isinstance(at_once, bool) or at_once < 1:
-        raise SystemExit(f"drive.py: {path}: at_once must be a whole number >= 1, got {at_once!r}")
+    check_at_once(plan.get("at_once", 1), f"{path}: at_once")
     need = {"run": "overrides", "study": "args", "script": "cmd"}
     for i, s in enumerate(steps):
         kind = s.get("kind")
@@ -135,9 +140,7 @@ def main(argv=None):
     args = p.parse_args(argv)
     plan = read_plan(args.plan)
     if args.at_once is not None:
-        if args.at_once < 1:
-            raise SystemExit(f"drive.py: --at-once must be >= 1, got {args.at_once}")
-        plan["at_once"] = args.at_once
+        plan["at_once"] = check_at_once(args.at_once, "--at-once")
     if args.only:
         names = {s["name"]: s for s in plan["step"]}
         missing = [n for n in args.only.split(",") if n not in names]
