@@ -33,3 +33,7 @@ _configs_from_a_source_checkout()
 from rlbench import blas_threads as _blas_threads  # noqa: E402  (before jaxlib loads LAPACK)
 
 _blas_threads.limit()
+
+from rlbench import rendering as _rendering  # noqa: E402  (before anything imports MuJoCo)
+
+_rendering.choose_default()

@@ -6,10 +6,12 @@ entry points (``quiet``), never globally for other programs.
 
 from __future__ import annotations
 
+import concurrent.futures
 import contextlib
 import io
 import logging
 import os
+import signal
 import sys
 import time
 import warnings
@@ -208,3 +210,36 @@ class Console:
             f"{summary['env_steps_per_second']:,.0f} env steps/s; "
             f"compile {wall['compile_seconds']:.1f} s, run {wall['run_seconds']:.1f} s"
         )
+
+
+def wait_for(fn, *args, on_wait=None, every: float = 1.0):
+    """``fn(*args)`` in a worker thread, the main thread waiting in short, interruptible steps
+    (signal handlers run between them, even while the worker is inside a long C call);
+    ``on_wait(seconds)`` every ``every`` seconds."""
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        future, t0 = pool.submit(fn, *args), time.perf_counter()
+        while True:
+            try:
+                return future.result(timeout=every)
+            except concurrent.futures.TimeoutError:
+                if on_wait is not None:
+                    on_wait(time.perf_counter() - t0)
+
+
+def interruptible(fn, *args, name: str = "rlbench"):
+    """``fn(*args)`` for a command whose every output is written whole or not at all (an
+    evaluation, a video, a report): Ctrl-C or SIGTERM ends the process at once with status 130,
+    whatever the work is doing (a renderer or a compiler inside a C call included), and says
+    that what was written is intact."""
+
+    def stop(signum, frame):
+        print(f"[{name}] interrupted; the files already written are intact", file=sys.stderr)
+        sys.stderr.flush()
+        os._exit(130)
+
+    old = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return wait_for(fn, *args, every=0.2)
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)

@@ -9,7 +9,6 @@ chunk in flight (everything written), a second aborts at once (the last checkpoi
 
 from __future__ import annotations
 
-import concurrent.futures
 import contextlib
 import dataclasses
 import math
@@ -21,6 +20,7 @@ import time
 
 from rlbench import checkpoint, results
 from rlbench.config import ALGORITHMS, ConfigError, config_dict
+from rlbench.console import wait_for
 from rlbench.sinks import Sinks
 
 
@@ -80,19 +80,6 @@ def stop_requests(say):
 # next, so the persistent compilation cache missed on a study's second start. XLA's compiles,
 # the slow part, still run side by side.
 LOWERING = threading.Lock()
-
-
-def wait_for(fn, *args, on_wait=None, every: float = 1.0):
-    """``fn(*args)`` in a worker thread, the main thread waiting in short, interruptible steps
-    (signal handlers run between them); ``on_wait(seconds)`` every ``every`` seconds."""
-    with concurrent.futures.ThreadPoolExecutor(1) as pool:
-        future, t0 = pool.submit(fn, *args), time.perf_counter()
-        while True:
-            try:
-                return future.result(timeout=every)
-            except concurrent.futures.TimeoutError:
-                if on_wait is not None:
-                    on_wait(time.perf_counter() - t0)
 
 
 class Chunks:

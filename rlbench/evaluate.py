@@ -126,20 +126,16 @@ def mjx_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345) -> np.nda
     return rollouts(run, seed, episodes=episodes)["all_returns"]
 
 
-def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say=None):
+def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say=None, workers=1):
     """Every seed's final policy in Gymnasium's own environment on CPU MuJoCo:
     (returns [S, E], lengths [S, E], first) where ``first`` holds each seed's first episode as
     ``rollouts`` does (qpos, qvel, x_velocity, torso_angle, terminated, alive: [S, T, ...];
     returns, lengths: [S]), so that videos and gait labels can show the episode Gymnasium played;
-    ``say(line)`` after each seed.
+    ``say(line)`` after each seed. ``workers`` > 1 plays the seeds in that many processes.
 
     Episodes end as Gymnasium ends them (termination, or its 1000-step TimeLimit), or at the run's
     own time limit where that is shorter, as in MJX.
     """
-    import gymnasium as gym
-    import jax
-    import jax.numpy as jnp
-
     from rlbench import envs
 
     name = run.run_cfg.env.name
@@ -147,41 +143,40 @@ def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say
         raise ValueError(
             f"env.name={name!r} has no Gymnasium counterpart; one of {list(envs.GYMNASIUM_IDS)}"
         )
-    act = jax.jit(lambda p, obs: run.act(p, obs[None])[0])
-    seeds, limit = run.run_cfg.seeds, run.run_cfg.env.episode_length
+    seeds = run.run_cfg.seeds
     returns = np.zeros((seeds, episodes))
     lengths = np.zeros((seeds, episodes), int)
-    first = {k: [] for k in ("qpos", "qvel", "x_velocity", "torso_angle", "terminated")}
-    for s in range(seeds):
-        t0 = time.perf_counter()
-        p = jax.tree.map(lambda x, s=s: x[s], run.policy)
-        g = gym.make(envs.GYMNASIUM_IDS[name])
-        for e in range(episodes):
-            obs, _ = g.reset(seed=seed + 1000 * s + e)
-            total, done, t, rec = 0.0, False, 0, {k: [] for k in first}
-            while not done:
-                data = g.unwrapped.data
-                rec["qpos"].append(data.qpos.copy())
-                rec["qvel"].append(data.qvel.copy())
-                action = np.asarray(act(p, jnp.asarray(obs, jnp.float32)), np.float64)
-                obs, reward, terminated, truncated, info = g.step(action)
-                rec["x_velocity"].append(info.get("x_velocity", 0.0))
-                rec["torso_angle"].append(g.unwrapped.data.qpos[2])
-                rec["terminated"].append(float(terminated))
-                total += float(reward)
-                t += 1
-                done = terminated or truncated or t >= limit
-            returns[s, e], lengths[s, e] = total, t
-            if e == 0:
-                for k, v in rec.items():
-                    first[k].append(np.asarray(v))
-        g.close()
+    firsts = [None] * seeds
+
+    def done(s, played, t0):
+        returns[s], lengths[s], firsts[s] = played
         if say:
             say(
                 f"seed {s + 1}/{seeds}: Gymnasium {returns[s].mean():,.1f} ± "
                 f"{returns[s].std():,.1f} over {episodes} episodes "
                 f"({time.perf_counter() - t0:.0f} s)"
             )
+
+    t0 = time.perf_counter()
+    if workers > 1 and seeds > 1:
+        import concurrent.futures
+        import multiprocessing
+
+        from rlbench.jobs import die_with_parent
+
+        with concurrent.futures.ProcessPoolExecutor(
+            min(workers, seeds), multiprocessing.get_context("spawn"), die_with_parent
+        ) as pool:
+            futures = {
+                pool.submit(_play_in_worker, run.run_dir, s, episodes, seed): s
+                for s in range(seeds)
+            }
+            for f in concurrent.futures.as_completed(futures):
+                done(futures[f], f.result(), t0)
+    else:
+        for s in range(seeds):
+            done(s, play_seed(run, s, episodes, seed), time.perf_counter())
+    first = {k: [f[k] for f in firsts] for k in firsts[0]}
     T = max(len(x) for x in first["x_velocity"])
     pad = lambda x: np.concatenate([x, np.repeat(x[-1:], T - len(x), 0)])  # hold the last pose
     out = {k: np.stack([pad(x) for x in v]) for k, v in first.items()}
@@ -189,6 +184,89 @@ def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say
     out["returns"] = returns[:, 0]
     out["alive"] = (np.arange(T)[None] < out["lengths"][:, None]).astype(float)
     return returns, lengths, out
+
+
+def play_seed(run: LoadedRun, s: int, episodes: int, seed: int):
+    """Seed ``s``'s final policy for ``episodes`` Gymnasium episodes (reset seeds
+    ``seed + 1000 s + e``): (returns [E], lengths [E], its first episode's records)."""
+    import gymnasium as gym
+    import jax
+    import jax.numpy as jnp
+
+    from rlbench import envs
+
+    act = jax.jit(lambda p, obs: run.act(p, obs[None])[0])
+    limit = run.run_cfg.env.episode_length
+    p = jax.tree.map(lambda x: x[s], run.policy)
+    g = gym.make(envs.GYMNASIUM_IDS[run.run_cfg.env.name])
+    returns, lengths, first = np.zeros(episodes), np.zeros(episodes, int), None
+    for e in range(episodes):
+        obs, _ = g.reset(seed=seed + 1000 * s + e)
+        total, done, t = 0.0, False, 0
+        rec = {k: [] for k in ("qpos", "qvel", "x_velocity", "torso_angle", "terminated")}
+        while not done:
+            data = g.unwrapped.data
+            rec["qpos"].append(data.qpos.copy())
+            rec["qvel"].append(data.qvel.copy())
+            action = np.asarray(act(p, jnp.asarray(obs, jnp.float32)), np.float64)
+            obs, reward, terminated, truncated, info = g.step(action)
+            rec["x_velocity"].append(info.get("x_velocity", 0.0))
+            rec["torso_angle"].append(g.unwrapped.data.qpos[2])
+            rec["terminated"].append(float(terminated))
+            total += float(reward)
+            t += 1
+            done = terminated or truncated or t >= limit
+        returns[e], lengths[e] = total, t
+        if e == 0:
+            first = {k: np.asarray(v) for k, v in rec.items()}
+    g.close()
+    return returns, lengths, first
+
+
+_WORKER_RUN: dict = {}
+
+
+def _play_in_worker(run_dir: str, s: int, episodes: int, seed: int):
+    """``play_seed`` in a worker process, which loads the run once."""
+    from rlbench.console import quiet
+
+    if run_dir not in _WORKER_RUN:
+        quiet()
+        _WORKER_RUN[run_dir] = load_run(run_dir)
+    return play_seed(_WORKER_RUN[run_dir], s, episodes, seed)
+
+
+EPISODES_FILE = "gymnasium_episodes.npz"  # the first Gymnasium episode of every seed
+
+
+def write_episodes(run_dir: str, first: dict) -> None:
+    """The first Gymnasium episode of each seed (``gymnasium_returns``'s ``first``), for the
+    videos and the report's gait labels, which then show the episodes Gymnasium played."""
+    import io
+
+    from rlbench import results
+
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **{k: np.asarray(v) for k, v in first.items()})
+    results.atomic_write_bytes(os.path.join(run_dir, EPISODES_FILE), buf.getvalue())
+
+
+def read_episodes(run_dir: str) -> dict:
+    """``write_episodes``'s arrays; RunFileError naming the file where it is missing or damaged."""
+    import zipfile
+
+    from rlbench import results
+
+    path = os.path.join(run_dir, EPISODES_FILE)
+    if not os.path.exists(path):
+        raise results.RunFileError(
+            f"{path}: no such file (python -m rlbench.evaluate {run_dir} --gymnasium writes it)"
+        )
+    try:
+        with np.load(path) as f:
+            return {k: f[k] for k in f.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+        raise results.RunFileError(f"{path}: not a readable episodes file ({e})") from None
 
 
 def compare(mjx: np.ndarray, gym_: np.ndarray, tolerance: float = TRANSFER_TOLERANCE) -> dict:
@@ -221,18 +299,19 @@ def gap_text(report: dict, s: int) -> str:
     return f"{100 * report['relative_gap_per_seed'][s]:.1f}%"
 
 
-def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print, mjx=None):
-    """MJX and Gymnasium returns side by side, written to the run's gymnasium_eval.json:
-    ``episodes`` MJX episodes per seed, or ``mjx`` ([S, k] returns) where the caller has them
-    (a study passes each seed's final evaluation in training). -> (report, the first
-    Gymnasium episode of every seed, as ``gymnasium_returns`` gives it)."""
+def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print, mjx=None, workers=1):
+    """MJX and Gymnasium returns side by side, written to the run's gymnasium_eval.json, and
+    each seed's first Gymnasium episode to its gymnasium_episodes.npz: ``episodes`` MJX episodes
+    per seed, or ``mjx`` ([S, k] returns) where the caller has them (a study takes each seed's
+    final evaluation in training). -> (report, the first Gymnasium episode of every seed, as
+    ``gymnasium_returns`` gives it)."""
     from rlbench import results
 
     source = "training's final evaluation" if mjx is not None else f"{episodes} episodes per seed"
     if mjx is None:
         say(f"MJX: {episodes} episodes per seed ...")
         mjx = mjx_returns(run, episodes, seed)
-    gym_, lengths, first = gymnasium_returns(run, episodes, seed, say)
+    gym_, lengths, first = gymnasium_returns(run, episodes, seed, say, workers)
     report = {
         "episodes": episodes,
         "mjx_source": source,
@@ -241,12 +320,12 @@ def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print, mjx=Non
         "gymnasium_lengths": lengths.tolist(),
         **compare(np.asarray(mjx, float), gym_),
     }
+    write_episodes(run.run_dir, first)
     results.write_json(os.path.join(run.run_dir, "gymnasium_eval.json"), report)
     return report, first
 
 
 def main(argv=None):
-    from rlbench import results
     from rlbench.console import quiet
 
     p = argparse.ArgumentParser(description="Score each seed's final policy of a run.")
@@ -258,10 +337,27 @@ def main(argv=None):
         action="store_true",
         help="also run each policy in Gymnasium's own v4 environment on CPU MuJoCo",
     )
+    p.add_argument(
+        "--mjx-from-summary",
+        action="store_true",
+        help="with --gymnasium: compare with each seed's final evaluation in training "
+        "(summary.json) instead of fresh MJX episodes",
+    )
+    p.add_argument("--workers", type=int, default=1, help="processes playing the seeds")
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")
+    if args.workers < 1:
+        p.error(f"--workers must be >= 1, got {args.workers}")
+    from rlbench.console import interruptible
+
     quiet()
+    return interruptible(_evaluate, p, args, name="rlbench.evaluate")
+
+
+def _evaluate(p, args):
+    from rlbench import results
+
     try:
         cfg = results.read_config(args.run_dir)
         from rlbench.envs import GYMNASIUM_IDS
@@ -283,7 +379,14 @@ def main(argv=None):
             print(f"seed {s}: MJX return {row.mean():.1f} ± {row.std():.1f} ({args.episodes} ep)")
         print(f"mean {mjx.mean(1).mean():.1f} ± {mjx.mean(1).std():.1f}")
         return {"mjx_returns": mjx.tolist()}
-    report, _ = gymnasium_check(run, args.episodes, args.seed, say)
+    mjx = None
+    if args.mjx_from_summary:
+        summary = results.read_summary(args.run_dir)
+        if summary["final_return_mean"] is None:
+            print(f"rlbench.evaluate: {args.run_dir}: every seed diverged; nothing to check")
+            sys.exit(3)
+        mjx = np.asarray(summary["final_return_per_seed"], float)[:, None]
+    report, _ = gymnasium_check(run, args.episodes, args.seed, say, mjx, args.workers)
     print("| seed | MJX | Gymnasium | gap | within tolerance |")
     print("|---|---|---|---|---|")
     for s in range(len(report["mjx_mean_per_seed"])):

@@ -32,6 +32,26 @@ STUDY_MINUTES = {
     ("sac", "hopper"): 60,
     ("sac", "halfcheetah"): 360,
 }
+# Its trials per configuration: 5 of PPO on each environment, 3 of SAC on Hopper, 1 on
+# HalfCheetah; with STUDY_MINUTES, 14 hours of trials in all.
+STUDY_TRIALS = {("ppo", "hopper"): 5, ("ppo", "halfcheetah"): 5, ("sac", "hopper"): 3}
+STUDY_TRIALS[("sac", "halfcheetah")] = 1
+SEED_STUDY_HOURS = sum(STUDY_MINUTES[k] * n for k, n in STUDY_TRIALS.items()) / 60
+
+
+def draw_timeline(study: dict, out_dir: str) -> str | None:
+    """timeline.png of a study's last session (``rlbench.analysis.timeline``)."""
+    from rlbench.analysis import timeline
+
+    sessions = study.get("sessions") or []
+    if not sessions:
+        return None
+    last, plan = sessions[-1], study["plan"]
+    title = (
+        f"study={plan['study']}: {len(plan['runs'])} runs x {plan['seeds']} seeds on "
+        f"{last.get('device', '?')} ({last.get('where', '')})"
+    )
+    return timeline.draw(last, SEED_STUDY_HOURS, title, os.path.join(out_dir, "timeline.png"))
 
 
 def load(run_dirs: list[str]) -> list[dict]:
@@ -147,10 +167,10 @@ def no_eval_note(runs: list[dict]) -> str:
     )
 
 
-def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None, rollouts_of=None) -> str:
-    """Gait labels of each run's first evaluation episode per seed; ``rollouts_of``: run
-    directory -> its ``rlbench.evaluate.rollouts``, where a caller already has them."""
-    from rlbench.evaluate import load_run, rollouts
+def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None) -> str:
+    """Gait labels of each run's first evaluation episode per seed: the episodes its Gymnasium
+    check played where it saved them (``rlbench.evaluate.EPISODES_FILE``), else MJX rollouts."""
+    from rlbench.evaluate import EPISODES_FILE, load_run, read_episodes, rollouts
 
     lines = []
     for r in runs:
@@ -165,7 +185,10 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None, rollouts_
             continue
         if say:
             say(f"gaits: one episode per seed of {name(r)}")
-        ro = (rollouts_of or {}).get(r["dir"]) or rollouts(load_run(r["dir"]))
+        if os.path.exists(os.path.join(r["dir"], EPISODES_FILE)):
+            ro = read_episodes(r["dir"])
+        else:
+            ro = rollouts(load_run(r["dir"]))
         labels, order = [], ()
         for i in range(ro["returns"].shape[0]):
             if not np.isfinite(r["final"][i]):
@@ -230,10 +253,11 @@ def study_section(study: dict) -> str:
     plan, sessions = study["plan"], study.get("sessions", [])
     seconds = sum(x["seconds"] for x in sessions)
     last = sessions[-1] if sessions else {}
+    where = last.get("where") or f"{last.get('workers', 1)} run(s) at a time"
     return (
         f"Study `{plan['study']}`: {len(plan['runs'])} runs x {plan['seeds']} seeds, made with "
         f"`{study['command']}`; training, checks and videos took {seconds / 60:.1f} min on "
-        f"{last.get('device', '?')}, {last.get('workers', 1)} run(s) at a time"
+        f"{last.get('device', '?')}, {where}"
         + (f" over {len(sessions)} sessions (resumed)" if len(sessions) > 1 else "")
         + ". Each run's own command is in its summary.json."
     )
@@ -246,7 +270,6 @@ def write_report(
     th: gaits.GaitThresholds | None = None,
     say=None,
     study: dict | None = None,
-    rollouts_of: dict | None = None,
 ) -> str:
     from rlbench.evaluate import NEAR_ZERO
     from rlbench.evaluate import TRANSFER_TOLERANCE as TOLERANCE
@@ -257,10 +280,16 @@ def write_report(
     if say:
         say(f"{len(runs)} runs read; drawing the curves")
     figs = curves(runs, out_dir)
+    timeline_fig = draw_timeline(study, out_dir) if study else None
     parts = [
         "# rlbench report",
         "",
         *([study_section(study), ""] if study else []),
+        *(
+            [f"![the study's timeline]({os.path.basename(timeline_fig)})", ""]
+            if timeline_fig
+            else []
+        ),
         "Runs: " + ", ".join(f"`{r['dir']}`" for r in runs),
         "",
         "## Training curves",
@@ -298,11 +327,10 @@ def write_report(
         "",
         "## Gaits",
         "",
-        "Labels from one deterministic episode per seed ("
-        + ("the first the Gymnasium check played" if rollouts_of else "in MJX")
-        + f"; thresholds: {th}).",
+        "Labels from one deterministic episode per seed (the first the Gymnasium check played, "
+        f"or one in MJX where a run has no check; thresholds: {th}).",
         "",
-        gait_section(runs, th, say, rollouts_of) if with_gaits else "Not computed (--no-gaits).",
+        gait_section(runs, th, say) if with_gaits else "Not computed (--no-gaits).",
         "",
     ]
     path = os.path.join(out_dir, "report.md")
@@ -322,16 +350,22 @@ def main(argv=None):
             default=f.default,
             help=f"gait threshold (default {f.default})",
         )
+    p.add_argument("--study", default=None, help="a study's study.json: its section and timeline")
     args = p.parse_args(argv)
     th = gaits.GaitThresholds(
         **{f.name: getattr(args, f.name) for f in dataclasses.fields(gaits.GaitThresholds)}
     )
-    from rlbench.console import quiet
+    from rlbench.console import interruptible, quiet
 
     quiet()
+    interruptible(_report, args, th, name="rlbench.report")
+
+
+def _report(args, th) -> None:
     say = lambda line: print(f"[rlbench.report] {line}", file=sys.stderr, flush=True)
     try:
-        print(write_report(args.run_dirs, args.out, not args.no_gaits, th, say))
+        study = results.read_json(args.study) if args.study else None
+        print(write_report(args.run_dirs, args.out, not args.no_gaits, th, say, study))
     except results.RunFileError as e:
         print(f"rlbench.report: {e}", file=sys.stderr)
         sys.exit(2)

@@ -1,205 +1,311 @@
 """The whole study in one command: ``python -m rlbench.study study=paper|tuned|quick [seeds=N]
-[out_dir=DIR] [algo.*=... env.*=...]`` (``rlbench-study`` once installed).
+[out_dir=DIR] [per_device=K] [algo.*=... env.*=...]`` (``rlbench-study`` once installed).
 
 A study is a set of runs (``configs/study/<name>.yaml``: a label and the ``rlbench.run``
 overrides of each). It writes ``<out_dir>/<date>/<time>_<study>/``: one run directory per
 configuration (the layout ``rlbench.run`` writes), each run's Gymnasium check and video mosaic,
 then one ``report.md`` with its figures that answers the study. Every run is composed and checked
-before anything is created. Runs go one after another on one device and one per device where
-there are several. Ctrl-C or SIGTERM stops after the chunk in flight; ``resume=STUDY_DIR``
-keeps finished runs, continues unfinished ones from their checkpoints, and recomputes nothing.
+before anything is created.
+
+The study is a scheduler of child processes (``rlbench.jobs``): each run is ``python -m
+rlbench.run``, its Gymnasium check ``python -m rlbench.evaluate RUN --gymnasium``, its video
+``python -m rlbench.video RUN``. Runs train side by side, ``per_device`` at a time on each device
+(on a GPU under CUDA MPS, which the study starts and stops itself); checks and videos run on the
+host's cores while the device trains the next runs; the report is written once every run is in.
+``study.json`` records when each run was queued, compiled, trained, checked and filmed, and the
+report draws it. Ctrl-C or SIGTERM stops every job within seconds, keeping what is written;
+``resume=STUDY_DIR`` keeps finished runs, checks and videos, continues unfinished runs from their
+checkpoints, and recomputes nothing.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
-import queue
 import sys
-import threading
 import time
-
-import numpy as np
 
 from rlbench import cli
 from rlbench.study_plan import Plan, check, make_plan, parse
 
 STUDY_FILE = "study.json"
+RENDER_FILE = "render.json"  # what the rendering probe found (rlbench.video --probe)
+STOP_GRACE_S = 5.0  # after a stop request, SIGKILL what still runs (its last checkpoint is kept)
+PROBE_TIMEOUT_S = 120.0  # a renderer that has not drawn one frame by then never will
+VIDEO_TIMEOUT_S = 900.0  # a run's videos, every seed's whole episode
+MAX_AT_ONCE = 8  # runs at once on one GPU under MPS where the study does not say
 
 
-class Estimate:
-    """The study's time left: each pending run's steps at the pace of the finished ones of its
-    algorithm (of any, before one has finished), plus what the current run says it needs."""
+def _complete(path: str) -> bool:
+    from rlbench import results
 
-    def __init__(self, built: dict):
-        self.work = {
-            k: r.seeds * a.num_iterations * a.steps_per_iteration for k, (r, a) in built.items()
-        }
-        self.algo = {k: r.algo for k, (r, _) in built.items()}
-        self.rate: dict[str, float] = {}
-        self.pending = set(built)
-
-    def finished(self, label: str, seconds: float) -> None:
-        self.pending.discard(label)
-        if seconds > 0:
-            self.rate[self.algo[label]] = self.work[label] / seconds
-
-    def left(self) -> float | None:
-        if not self.rate:
-            return None
-        mean = sum(self.rate.values()) / len(self.rate)
-        return sum(self.work[k] / self.rate.get(self.algo[k], mean) for k in self.pending)
-
-
-def train_run(label, run_cfg, algo_cfg, run_dir, flag, devices, command, estimate) -> dict:
-    """One run of the study, new or resumed; its summary ({} if stopped before a chunk)."""
-    from rlbench import driver, results, rundir
-    from rlbench.console import Console
-
-    resume = os.path.exists(os.path.join(run_dir, "config.yaml"))
-    if resume and os.path.exists(os.path.join(run_dir, "summary.json")):
-        s = results.read_summary(run_dir)
-        if s.get("complete"):
-            return s
-    prepared = driver.prepare(run_cfg, algo_cfg, devices)
-    claim = rundir.claim_existing(run_dir) if resume else rundir.claim_new(run_dir, False)
-    console = Console(os.path.join(run_dir, "run.log"), prefix=f"[{label}] ")
-    console.suffix = lambda: _left_text(estimate)
     try:
-        t0 = time.perf_counter()
-        summary = driver.execute(
-            run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared
-        )
-        if summary.get("complete"):
-            estimate.finished(label, time.perf_counter() - t0)
-    finally:
-        claim.release(keep=True)
-    return summary
+        return bool(results.read_json(path).get("complete"))
+    except (OSError, results.RunFileError):
+        return False
 
 
-def _left_text(estimate: Estimate) -> str:
-    left = estimate.left()
-    return "" if left is None else f" | study: ~{left / 60:.0f} min more after this run"
+def pools(plan: Plan, mps_env: dict | None, gpus: list[dict]) -> tuple[dict, str]:
+    """The scheduler's slots: ``device`` (training runs) and ``host`` (checks, videos, report),
+    each slot an environment overlay; and a line saying where runs train."""
+    host = max(1, (os.cpu_count() or 2) // 4)
+    host_pool = [{"JAX_PLATFORMS": "cpu"}] * host
+    if not gpus:
+        per = plan.per_device or 1
+        return {"device": [{}] * per, "host": host_pool}, f"{per} at a time on the CPU"
+    if mps_env is None:  # time-sliced processes lose to one at a time (docs/performance.md)
+        per = 1
+    else:
+        per = plan.per_device or min(len(plan.runs), MAX_AT_ONCE)
+    slot = dict(mps_env or {})
+    if per > 1 and "XLA_PYTHON_CLIENT_MEM_FRACTION" not in os.environ:
+        slot["XLA_PYTHON_CLIENT_MEM_FRACTION"] = f"{0.9 / per:.3f}"  # the card's memory shared
+    device = [{**slot, "CUDA_VISIBLE_DEVICES": str(g["index"])} for _ in range(per) for g in gpus]
+    how = "under CUDA MPS" if mps_env else "one at a time (no MPS)"
+    return {"device": device, "host": host_pool}, (
+        f"{per} at a time on each of {len(gpus)} x {gpus[0]['name']} {how}"
+    )
 
 
-def after_run(label: str, run_dir: str, plan: Plan, say) -> dict | None:
-    """The run's Gymnasium check (its final policies in Gymnasium itself, beside each seed's
-    final evaluation in training) and a video mosaic of the episodes Gymnasium played, each
-    unless already there. -> those episodes, for the report's gait labels (None where none)."""
-    from rlbench import evaluate, results, video
+def make_jobs(plan: Plan, built: dict, study_dir: str) -> list:
+    """A study's jobs: per run, train -> Gymnasium check -> video (after the rendering probe).
+    ``built``: each run's configs, from ``study_plan.check``."""
     from rlbench.envs import GYMNASIUM_IDS
+    from rlbench.jobs import Job
 
-    s = results.read_summary(run_dir)
-    if s["final_return_mean"] is None:
-        say(f"{label}: every seed diverged; no Gymnasium check or video")
-        return None
-    if s["env"] not in GYMNASIUM_IDS:
-        return None
-    run = evaluate.load_run(run_dir)
-    final = np.asarray(s["final_return_per_seed"], float)[:, None]
-    _, episodes = evaluate.gymnasium_check(
-        run, plan.episodes, 12345, lambda t: say(f"{label}: {t}"), final
-    )
-    if plan.videos and not os.path.exists(os.path.join(run_dir, "videos", "mosaic.mp4")):
-        try:
-            video.write_videos(
-                run, plan.video_steps, say=lambda t: say(f"{label} video: {t}"), rollout=episodes
+    py, logs = sys.executable, os.path.join(study_dir, "logs")
+    jobs = []
+    if plan.videos:
+        with contextlib.suppress(FileNotFoundError):  # asked again on every start: the host
+            os.remove(os.path.join(study_dir, RENDER_FILE))  # may not be the last one
+        jobs.append(
+            Job(
+                "render/probe",
+                [py, "-m", "rlbench.video", "--probe", os.path.join(study_dir, RENDER_FILE)],
+                label="render",
+                done=lambda: os.path.exists(os.path.join(study_dir, RENDER_FILE)),
+                pool="host",
+                env={"JAX_PLATFORMS": "cpu"},
+                log=os.path.join(logs, "render.log"),
+                timeout=PROBE_TIMEOUT_S,
+                grace=2.0,
             )
-        except Exception as e:  # noqa: BLE001 - no OpenGL here (MUJOCO_GL), no ffmpeg: say so
-            say(
-                f"{label}: video skipped ({cli.first_line(e)}); set MUJOCO_GL=egl (GPU) or "
-                "osmesa (CPU, Debian's libosmesa6) and ffmpeg"
-            )
-    return episodes
-
-
-def execute(plan: Plan, study_dir: str, command: str, resumed: bool) -> dict:
-    """Train every run (one worker per device), check and film each, then write the report."""
-    from rlbench.console import quiet
-
-    quiet()
-    import jax
-
-    from rlbench import driver, provenance, report, results
-    from rlbench.launch import configure_process
-
-    built = check(plan)
-    configure_process(next(iter(built.values()))[0])
-    say = lambda t: print(f"[study] {t}", file=sys.stderr, flush=True)
-    estimate = Estimate(built)
-    devices = jax.local_devices()
-    workers = min(len(devices) * plan.per_device, len(built))
-    say(
-        f"study={plan.study}: {len(built)} runs x {plan.seeds} seeds, {workers} at a time on "
-        f"{len(devices)} x {devices[0].device_kind}; writing {study_dir}"
-    )
-    t0 = time.perf_counter()
-    jobs: queue.Queue = queue.Queue()
-    for i, label in enumerate(built):
-        jobs.put((i, label))
-    errors: list[BaseException] = []
-    rollouts_of: dict = {}
-
-    def worker(device, flag):
-        while not flag.stop and not errors:
-            try:
-                i, label = jobs.get_nowait()
-            except queue.Empty:
-                return
-            run_cfg, algo_cfg = built[label]
-            run_dir = os.path.join(study_dir, label)
-            say(f"run {i + 1}/{len(built)}: {label} ({run_cfg.algo} on {run_cfg.env.name})")
-            run_command = " ".join(["python -m rlbench.run", *plan.runs[label]])
-            try:
-                summary = train_run(
-                    label, run_cfg, algo_cfg, run_dir, flag, [device], run_command, estimate
-                )
-                if summary.get("complete") and not flag.stop:
-                    rollouts_of[run_dir] = after_run(label, run_dir, plan, say)
-            except BaseException as e:  # noqa: BLE001 - raised again in the main thread
-                errors.append(e)
-
-    with driver.stop_requests(say) as flag:
-        if workers == 1:
-            worker(devices[0], flag)
+        )
+    for label, overrides in plan.runs.items():
+        run_cfg, _ = built[label]
+        run_dir = os.path.join(study_dir, label)
+        if os.path.exists(os.path.join(run_dir, "config.yaml")):
+            argv = [py, "-m", "rlbench.run", f"resume={run_dir}"]
         else:
-            slots = [devices[i % len(devices)] for i in range(workers)]
-            threads = [threading.Thread(target=worker, args=(d, flag)) for d in slots]
-            for t in threads:
-                t.start()
-            for t in threads:
-                while t.is_alive():
-                    t.join(timeout=0.5)  # short waits: Ctrl-C reaches the handler at once
-    if errors:
-        raise errors[0]
-    train_seconds = time.perf_counter() - t0
-    complete = all(
-        os.path.exists(os.path.join(study_dir, k, "summary.json"))
-        and results.read_summary(os.path.join(study_dir, k)).get("complete")
-        for k in built
+            argv = [py, "-m", "rlbench.run", *overrides, f"hydra.run.dir={run_dir}"]
+        jobs.append(
+            Job(
+                f"{label}/train",
+                argv,
+                label=label,
+                done=lambda d=run_dir: _complete(os.path.join(d, "summary.json")),
+                log=os.path.join(logs, f"{label}.train.log"),
+                marks={"compiled": r"(compiled|loaded from the compilation cache) in "},
+                grace=STOP_GRACE_S,
+            )
+        )
+        if run_cfg.env.name not in GYMNASIUM_IDS:
+            continue
+        jobs.append(
+            Job(
+                f"{label}/check",
+                [py, "-m", "rlbench.evaluate", run_dir, "--gymnasium", "--mjx-from-summary"]
+                + ["--episodes", str(plan.episodes), "--workers", str(_check_workers(plan))],
+                label=f"{label} check",
+                done=lambda d=run_dir: all(
+                    os.path.exists(os.path.join(d, f)) for f in _CHECK_FILES
+                ),
+                after=(f"{label}/train",),
+                pool="host",
+                env={"JAX_PLATFORMS": "cpu"},
+                skip_reason=lambda d=run_dir: _diverged(d),
+                log=os.path.join(logs, f"{label}.check.log"),
+            )
+        )
+        if plan.videos:
+            steps = [] if plan.video_steps is None else ["--steps", str(plan.video_steps)]
+            jobs.append(
+                Job(
+                    f"{label}/video",
+                    [py, "-m", "rlbench.video", run_dir, "--gymnasium-episodes", *steps],
+                    label=f"{label} video",
+                    done=lambda d=run_dir: os.path.exists(os.path.join(d, "videos", "mosaic.mp4")),
+                    after=("render/probe", f"{label}/check"),
+                    pool="host",
+                    env={"JAX_PLATFORMS": "cpu"},
+                    env_at_start=lambda: _render_env(study_dir),
+                    skip_reason=lambda: _render_refusal(study_dir),
+                    log=os.path.join(logs, f"{label}.video.log"),
+                    timeout=VIDEO_TIMEOUT_S,
+                    grace=2.0,
+                )
+            )
+    return jobs
+
+
+_CHECK_FILES = ("gymnasium_eval.json", "gymnasium_episodes.npz")
+
+
+def _diverged(run_dir: str) -> str | None:
+    from rlbench import results
+
+    if results.read_summary(run_dir)["final_return_mean"] is None:
+        return "every seed diverged; no Gymnasium check or video"
+    return None
+
+
+def _check_workers(plan: Plan) -> int:
+    """Processes for one run's Gymnasium check: its seeds in parallel on a share of the cores."""
+    return max(1, min(plan.seeds, (os.cpu_count() or 2) // 4))
+
+
+def _render_env(study_dir: str) -> dict:
+    from rlbench import results
+
+    found = results.read_json(os.path.join(study_dir, RENDER_FILE))
+    return {"MUJOCO_GL": found["backend"]} if found.get("backend") else {}
+
+
+def _render_refusal(study_dir: str) -> str | None:
+    from rlbench import results
+
+    found = results.read_json(os.path.join(study_dir, RENDER_FILE))
+    return None if found.get("backend") else found.get("reason", "no renderer")
+
+
+def describe_end(job, outcome, runs: int, counts: dict) -> str | None:
+    """The study's line as a job ends (None for a job done in an earlier session)."""
+    kind = job.name.split("/")[1]
+    if outcome.status == "done earlier":
+        return None
+    took = ""
+    if outcome.started is not None and outcome.ended is not None:
+        took = f" in {(outcome.ended - outcome.started) / 60:.1f} min"
+    if outcome.status == "done":
+        if kind == "train":
+            counts["trained"] = counts.get("trained", 0) + 1
+            return f"{job.label}: trained{took} ({counts['trained']}/{runs} runs)"
+        return None if kind == "probe" else f"{job.label}: done{took}"
+    if outcome.status == "skipped":
+        return (
+            None
+            if kind == "video" and "render" in outcome.reason
+            else (f"{job.label}: skipped ({outcome.reason})")
+        )
+    if outcome.status == "stopped":
+        return None
+    where = f"; its output is in {job.log}" if job.log else ""
+    if outcome.status == "timed out":
+        return f"{job.label}: timed out after {job.timeout:.0f} s and was killed{where}"
+    return f"{job.label}: failed (exit {outcome.returncode}){where}"
+
+
+def timeline(jobs: list, outcomes: dict) -> dict:
+    """Per run: when it was queued, started, ended compiling and training, and when its check
+    and video ran (seconds since the study's session began; absent where a phase did not run)."""
+    rows: dict = {}
+    for j in jobs:
+        label, kind = j.name.split("/")
+        o = outcomes[j.name]
+        if label == "render" or o.started is None:
+            continue
+        row = rows.setdefault(label, {"queued": o.queued})
+        row[kind] = [o.started, o.ended]
+        if "compiled" in o.marks:
+            row["compiled"] = o.marks["compiled"]
+    return rows
+
+
+def execute(plan: Plan, built: dict, study_dir: str, command: str, resumed: bool) -> dict:
+    """Run every job of the study, then write its report."""
+    from rlbench import jobs as jobs_lib
+    from rlbench import mps, provenance, results
+
+    say = lambda t: print(f"[study] {t}", file=sys.stderr, flush=True)
+    echo = lambda t: print(t, file=sys.stderr, flush=True)
+    todo = make_jobs(plan, built, study_dir)
+    gpus = mps.gpus()
+    t0 = time.perf_counter()
+    counts: dict = {}
+    with _mps_if(gpus, plan, say) as mps_env:
+        slots, where = pools(plan, mps_env, gpus)
+        say(f"study={plan.study}: {len(plan.runs)} runs x {plan.seeds} seeds, {where}; {study_dir}")
+        on_end = lambda j, o: (line := describe_end(j, o, len(plan.runs), counts)) and say(line)
+        sched = jobs_lib.Scheduler(slots, echo=echo, on_end=on_end)
+        restore = jobs_lib.stop_on_signals(
+            sched, STOP_GRACE_S, say, f"resume={study_dir} continues it"
+        )
+        try:
+            outcomes = sched.run(todo)
+        finally:
+            restore()
+    seconds = time.perf_counter() - t0
+    trained = all(
+        outcomes[j.name].status in ("done", "done earlier") for j in todo if "/train" in j.name
     )
+    device = gpus[0]["name"] if gpus else "cpu"
     record = results.read_json(os.path.join(study_dir, STUDY_FILE))
     record.setdefault("sessions", []).append(
         {
             "command": command,
             "resumed": resumed,
             "date": provenance.now(),
-            "seconds": train_seconds,
-            "device": devices[0].device_kind,
-            "workers": workers,
-            "complete": complete,
+            "seconds": seconds,
+            "device": device,
+            "where": where,
+            "complete": trained,
+            "timeline": timeline(todo, outcomes),
+            "jobs": {j.name: {"command": j.command, **outcomes[j.name].to_json()} for j in todo},
         }
     )
-    if not complete:
-        results.write_json(os.path.join(study_dir, STUDY_FILE), record)
+    results.write_json(os.path.join(study_dir, STUDY_FILE), record)
+    failed = [j for j in todo if outcomes[j.name].status in ("failed", "timed out")]
+    if not trained:
+        if sched.stopping is None and failed:
+            say(f"{len(failed)} job(s) failed; resume={study_dir} retries them")
+            return {**record, "failed": True}
         say(f"stopped; resume={study_dir} continues it (finished runs are kept)")
         return record
     say("writing the report")
-    run_dirs = [os.path.join(study_dir, k) for k in built]
-    report.write_report(run_dirs, study_dir, True, None, say, record, rollouts_of)
+    report = jobs_lib.Job(
+        "report/report",
+        [sys.executable, "-m", "rlbench.report"]
+        + [os.path.join(study_dir, k) for k in plan.runs]
+        + ["--out", study_dir, "--study", os.path.join(study_dir, STUDY_FILE)],
+        label="report",
+        pool="host",
+        env={"JAX_PLATFORMS": "cpu"},
+        log=os.path.join(study_dir, "logs", "report.log"),
+        done=lambda: False,
+    )
+    sched = jobs_lib.Scheduler({"host": [{}]}, echo=echo)
+    restore = jobs_lib.stop_on_signals(sched, STOP_GRACE_S, say, f"resume={study_dir} writes it")
+    try:
+        code = sched.run([report])["report/report"].returncode
+    finally:
+        restore()
+    if code != 0 or not os.path.exists(os.path.join(study_dir, "report.md")):
+        say(f"the report was not written; resume={study_dir} writes it")
+        return {**record, "failed": code != 0 and sched.stopping is None}
     record["wall_seconds"] = time.perf_counter() - t0
+    record["sessions"][-1]["report_seconds"] = record["wall_seconds"] - seconds
     results.write_json(os.path.join(study_dir, STUDY_FILE), record)
     say(f"done in {record['wall_seconds'] / 60:.1f} min: {os.path.join(study_dir, 'report.md')}")
-    return record
+    return {**record, "failed": bool(failed)}
+
+
+def _mps_if(gpus: list[dict], plan: Plan, say):
+    """CUDA MPS for the study where it trains several runs at once on a GPU; else nothing."""
+    from rlbench import mps
+
+    if not gpus or plan.per_device == 1 or len(plan.runs) == 1:
+        return contextlib.nullcontext(None)
+    return mps.shared(say)
 
 
 def start(argv: list[str]) -> dict:
@@ -215,11 +321,11 @@ def start(argv: list[str]) -> dict:
             raise cli.CommandLineError("resume= continues a study as planned; give nothing else")
         record = results.read_json(os.path.join(study_dir, STUDY_FILE))
         plan = Plan(**record["plan"])
-        check(plan)
+        built = check(plan)
         claim = rundir.claim_existing(study_dir, marker=STUDY_FILE)
     else:
         plan = make_plan(own, extra)
-        check(plan)
+        built = check(plan)
         stamp = datetime.now().strftime("%Y-%m-%d/%H-%M-%S")
         study_dir = os.path.join(own.get("out_dir", "studies"), f"{stamp}_{plan.study}")
         claim = rundir.claim_new(study_dir, default_name=True)
@@ -228,7 +334,7 @@ def start(argv: list[str]) -> dict:
             os.path.join(study_dir, STUDY_FILE), {"plan": plan.to_json(), "command": command}
         )
     try:
-        return execute(plan, study_dir, command, bool(own.get("resume")))
+        return execute(plan, built, study_dir, command, bool(own.get("resume")))
     finally:
         claim.release()
 
@@ -241,7 +347,7 @@ def main(argv: list[str] | None = None) -> None:
         print(__doc__)
         return
     try:
-        start(argv)
+        record = start(argv)
     except KeyboardInterrupt:
         cli.fail("interrupted; finished runs and the last checkpoints are intact", 130)
     except Exception as e:
@@ -249,6 +355,8 @@ def main(argv: list[str] | None = None) -> None:
         if message is None:
             raise
         cli.fail(message, 1 if isinstance(e, OSError) else 2)
+    if record.get("failed"):
+        sys.exit(1)
 
 
 if __name__ == "__main__":

@@ -31,7 +31,9 @@ class Plan:
     video_steps: int | None
     videos: bool
     runs: dict  # label -> rlbench.run overrides
-    per_device: int = 1  # runs at once on each device (2 on a 2-core CPU: compiling is serial)
+    # runs at once on each device: None lets the study choose (every run at once on a GPU under
+    # CUDA MPS, one without it, one on a CPU); 2 on a 2-core CPU, where XLA compiles serially
+    per_device: int | None = None
 
     def to_json(self) -> dict:
         return dataclasses.asdict(self)
@@ -92,8 +94,7 @@ def make_plan(own: dict, extra: list[str]) -> Plan:
     spec = study_file(name)
     name = os.path.splitext(os.path.basename(name))[0]
     seeds = int(own.get("seeds", spec["seeds"]))
-    video_steps = own.get("video_steps", spec.get("video_steps"))
-    video_steps = None if video_steps in (None, "null", "") else int(video_steps)
+    video_steps = _optional_int(own.get("video_steps", spec.get("video_steps")))
     runs, used = {}, set()
     for label, base in spec["runs"].items():
         overrides = [*base, f"seeds={seeds}"]
@@ -117,8 +118,12 @@ def make_plan(own: dict, extra: list[str]) -> Plan:
         video_steps,
         own.get("videos", "true") == "true",
         runs,
-        int(own.get("per_device", spec.get("per_device", 1))),
+        _optional_int(own.get("per_device", spec.get("per_device"))),
     )
+
+
+def _optional_int(value) -> int | None:
+    return None if value in (None, "null", "") else int(value)
 
 
 def check(plan: Plan) -> dict:

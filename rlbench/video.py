@@ -1,9 +1,12 @@
 """Videos of each seed's final policy: ``python -m rlbench.video RUN_DIR``.
 
-Rolls out one deterministic episode per seed (``rlbench.evaluate.rollouts``), renders it with
-MuJoCo's own renderer, headless (set MUJOCO_GL=egl on a GPU host, osmesa on a CPU, before
-running), and writes ``videos/seed_<i>.mp4`` and ``videos/mosaic.mp4`` with every seed side by
+Rolls out one deterministic episode per seed (``rlbench.evaluate.rollouts``), or takes the
+episodes the run's Gymnasium check played (``--gymnasium-episodes``), renders them with MuJoCo's
+own renderer, headless (``rlbench.rendering`` chooses MUJOCO_GL: EGL on a GPU host, OSMesa
+elsewhere), and writes ``videos/seed_<i>.mp4`` and ``videos/mosaic.mp4`` with every seed side by
 side, each tile labelled with its seed and return.
+
+  python -m rlbench.video --probe FILE   # can this host render and encode? (a study asks once)
 """
 
 from __future__ import annotations
@@ -14,8 +17,6 @@ import sys
 import time
 
 import numpy as np
-
-os.environ.setdefault("MUJOCO_GL", "egl" if os.path.exists("/dev/nvidia0") else "osmesa")
 
 
 def render_frames(mj_model, qpos: np.ndarray, qvel: np.ndarray, width: int, height: int):
@@ -76,8 +77,10 @@ def write_video(path: str, frames: np.ndarray, fps: float) -> None:
     """An MP4 written under a temporary name and moved into place (never half a file)."""
     import mediapy
 
+    from rlbench.rendering import encoder
     from rlbench.results import atomic_path
 
+    mediapy.set_ffmpeg(encoder())
     tmp, commit = atomic_path(path)
     try:
         mediapy.write_video(tmp, frames, fps=fps, crf=CRF)
@@ -134,9 +137,31 @@ def write_videos(
     return [*paths, path]
 
 
+def probe_main(path: str) -> None:
+    """``--probe FILE``: write what ``rendering.probe`` found to FILE (JSON); one line either
+    way. Exit 0 once it is known, whatever it found."""
+    from rlbench import rendering, results
+
+    found = rendering.probe()
+    results.write_json(path, found)
+    if found["backend"]:
+        print(f"[rlbench.video] MUJOCO_GL={found['backend']} renders; encoder {found['encoder']}")
+    else:
+        print(f"[rlbench.video] videos skipped: {found['reason']}", file=sys.stderr)
+
+
 def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["--probe"] and len(argv) == 2:
+        return probe_main(argv[1])
     p = argparse.ArgumentParser(description="Render every seed's final policy of a run.")
     p.add_argument("run_dir")
+    p.add_argument(
+        "--gymnasium-episodes",
+        action="store_true",
+        help="render the episodes the run's Gymnasium check played (rlbench.evaluate "
+        "--gymnasium writes them) instead of fresh MJX episodes",
+    )
     p.add_argument(
         "--steps", type=int, default=None, help="episode steps to render (default: all, up to 1000)"
     )
@@ -156,19 +181,33 @@ def main(argv=None):
             p.error(f"--{name} must be between 16 and 4096 pixels, got {getattr(args, name)}")
     if not (args.max_fps > 0 and np.isfinite(args.max_fps)):
         p.error(f"--max-fps must be a positive number, got {args.max_fps}")
-    from rlbench.console import quiet
-    from rlbench.evaluate import load_run
-    from rlbench.results import RunFileError
+    from rlbench.console import interruptible, quiet
 
     quiet()
+    interruptible(_videos, args, name="rlbench.video")
+
+
+def _videos(args) -> None:
+    from rlbench.evaluate import load_run, read_episodes
+    from rlbench.results import RunFileError
+
     say = lambda line: print(f"[rlbench.video] {line}", file=sys.stderr, flush=True)
     try:
         run = load_run(args.run_dir)
+        episodes = read_episodes(args.run_dir) if args.gymnasium_episodes else None
     except RunFileError as e:
         print(f"rlbench.video: {e}", file=sys.stderr)
         sys.exit(2)
-    say(f"rolling out {run.run_cfg.seeds} seeds ...")
-    for path in write_videos(run, args.steps, args.width, args.height, args.max_fps, say):
+    if episodes is None:
+        say(f"rolling out {run.run_cfg.seeds} seeds ...")
+    try:
+        paths = write_videos(run, args.steps, args.width, args.height, args.max_fps, say, episodes)
+    except (RuntimeError, ImportError, OSError, ValueError) as e:
+        from rlbench.cli import first_line
+
+        print(f"rlbench.video: no video ({type(e).__name__}: {first_line(e)})", file=sys.stderr)
+        sys.exit(1)
+    for path in paths:
         print(path)
 
 

@@ -12,15 +12,18 @@ A plan (TOML) names ``budget_s`` (the whole call; DEADLINE in the environment wi
 - ``kind = "script"``: any command line ``cmd`` (a benchmark script), with ``{out}`` replaced by
   the results folder.
 
-``at_once`` (default 1) steps run side by side, in plan order as slots free up, each on an equal
-share of the device's memory (XLA_PYTHON_CLIENT_MEM_FRACTION, 0.9 / at_once): small-batch runs
-leave a GPU mostly idle, so several share it for little loss each (their wall-clocks are then
-contended, and the record says so). Each step gets at most its ``budget_s`` and never runs into
-the last ``reserve_s`` (default 100) of the call: at its budget it gets SIGTERM, so a run or study finishes its chunk and writes
-everything, and a later call with the same ``--work`` (on the same warm machine) resumes it.
-Steps already complete are skipped. Everything the steps wrote, but checkpoints and TensorBoard
-files, is packed into ``<out>/<plan>.tgz``, with ``<out>/<plan>.json`` recording each step's
-command, seconds and exit code, the device, versions and commit.
+``at_once`` (default 1) steps run side by side as child processes (``rlbench.jobs``, the
+study's own scheduler), in plan order as slots free up, each on an equal share of the device's
+memory (XLA_PYTHON_CLIENT_MEM_FRACTION, 0.9 / at_once), on a GPU under CUDA MPS (``rlbench.mps``):
+small-batch runs leave a GPU mostly idle, so several share it for little loss each (their
+wall-clocks are then contended, and the record says so). Each step gets at most its ``budget_s``
+and never runs into the last ``reserve_s`` (default 100) of the call: then it gets SIGTERM, so a
+run or study finishes its chunk and writes everything, and a later call with the same ``--work``
+(on the same warm machine) resumes it. Steps already complete are skipped. Everything the steps
+wrote, but checkpoints and TensorBoard files, is packed into ``<out>/<plan>.tgz``, with
+``<out>/<plan>.json`` recording each step's command, seconds and exit code, the device, versions
+and commit. ``--detach`` runs the driver in the background, past the end of the GPU call that
+started it, and ``--wait S`` in a later call on the same machine follows it.
 """
 
 from __future__ import annotations
@@ -29,14 +32,11 @@ import argparse
 import json
 import os
 import shlex
-import signal
 import subprocess
 import sys
 import tarfile
-import threading
 import time
 import tomllib
-from concurrent.futures import ThreadPoolExecutor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, ROOT)
@@ -103,24 +103,6 @@ def complete(step: dict, work: str) -> bool:
     return bool(record.get("complete") or record.get("wall_seconds"))
 
 
-def run_step(step: dict, cmd: list[str], budget: float, env: dict, log: str) -> dict:
-    t0 = time.perf_counter()
-    with open(log, "a") as f:
-        f.write(f"$ {shlex.join(cmd)}\n")
-        f.flush()
-        proc = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT, env=env, cwd=ROOT)
-        try:
-            code = proc.wait(timeout=budget)
-        except subprocess.TimeoutExpired:
-            proc.send_signal(signal.SIGTERM)
-            try:
-                code = proc.wait(timeout=GRACE_S)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                code = proc.wait()
-    return {"returncode": code, "seconds": time.perf_counter() - t0, "budget_s": budget}
-
-
 def pack(work: str, archive: str) -> None:
     def keep(info):
         parts = info.name.split("/")
@@ -130,14 +112,102 @@ def pack(work: str, archive: str) -> None:
         tar.add(work, arcname=".", filter=keep)
 
 
+def jobs_of(plan: dict, work: str, out: str, deadline: float, reserve: float) -> list:
+    """Each step as a job (``rlbench.jobs``): done when ``complete``, SIGTERMed at its budget or
+    ``reserve`` seconds before the call's deadline, not started with 30 s or less left."""
+    from rlbench.jobs import Job
+
+    made = []
+    for step in plan["step"]:
+        cmd, resumed = command(step, work, out)
+        if step["kind"] == "script":  # done: it exited 0 (its marker file)
+            marker = os.path.join(work, step["name"], "done")
+            cmd = [
+                "bash",
+                "-c",
+                f"{shlex.join(cmd)} && mkdir -p {shlex.quote(os.path.dirname(marker))} && touch {shlex.quote(marker)}",
+            ]
+        last = deadline - reserve
+        made.append(
+            Job(
+                step["name"],
+                cmd,
+                done=lambda step=step: complete(step, work),
+                env={k: str(v) for k, v in step.get("env", {}).items()},
+                log=os.path.join(work, f"{step['name']}.log"),
+                timeout=float(step["budget_s"]) if "budget_s" in step else None,
+                deadline=last,
+                grace=GRACE_S,
+                skip_reason=lambda last=last: (
+                    "not started: no time left in this call"
+                    if last - time.monotonic() <= 30
+                    else None
+                ),
+            )
+        )
+        made[-1].resumed = resumed
+    return made
+
+
+STATUS = {"done": "complete", "done earlier": "complete in an earlier call"}
+
+
+def detach(argv: list[str], work: str) -> None:
+    """``--detach``: the same command in a new process session that outlives this one (a GPU
+    call's command may run 10 minutes; the machine stays warm between calls), its output in
+    ``<work>/drive.log``; ``--wait`` follows it."""
+    os.makedirs(work, exist_ok=True)
+    rest = [a for a in argv if a != "--detach"]
+    with open(os.path.join(work, "drive.log"), "a") as log:
+        proc = subprocess.Popen(
+            [sys.executable, os.path.abspath(__file__), *rest],
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+    with open(os.path.join(work, "drive.pid"), "w") as f:
+        f.write(str(proc.pid))
+    print(f"[drive] detached as pid {proc.pid}; output in {os.path.join(work, 'drive.log')}")
+
+
+def wait(work: str, seconds: float) -> bool:
+    """``--wait S``: follow a detached driver for up to S seconds; -> whether it has ended."""
+    with open(os.path.join(work, "drive.pid")) as f:
+        pid = int(f.read())
+    end = time.monotonic() + seconds
+    alive = True
+    while alive and time.monotonic() < end:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            alive = False
+        else:
+            time.sleep(2)
+    with open(os.path.join(work, "drive.log")) as f:
+        print("".join(f.readlines()[-40:]), end="")
+    print(f"[drive] {'still running' if alive else 'ended'}")
+    return not alive
+
+
 def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("plan")
+    p.add_argument("plan", nargs="?")
     p.add_argument("--work", default=None, help="where steps write (default /tmp/drive_<plan>)")
     p.add_argument("--out", default=os.environ.get("OUT", "benchmarks/results"))
     p.add_argument("--only", default=None, help="comma-separated step names to run, in order")
     p.add_argument("--at-once", type=int, default=None, help="steps side by side (plan's at_once)")
+    p.add_argument("--detach", action="store_true", help="run in the background (see --wait)")
+    p.add_argument("--wait", type=float, default=None, help="follow a detached driver S seconds")
     args = p.parse_args(argv)
+    if args.wait is not None:
+        if not args.work:
+            raise SystemExit("drive.py: --wait needs --work (the detached driver's)")
+        wait(args.work, args.wait)
+        return None
+    if not args.plan:
+        raise SystemExit("drive.py: a plan file is needed")
     plan = read_plan(args.plan)
     if args.at_once is not None:
         plan["at_once"] = check_at_once(args.at_once, "--at-once")
@@ -149,47 +219,30 @@ def main(argv=None):
         plan["step"] = [names[n] for n in args.only.split(",")]
     name = os.path.splitext(os.path.basename(args.plan))[0]
     work = os.path.abspath(args.work or f"/tmp/drive_{name}")
+    if args.detach:
+        return detach(argv, work)
     out = os.path.abspath(args.out)
     os.makedirs(work, exist_ok=True)
     os.makedirs(out, exist_ok=True)
-    deadline = time.perf_counter() + float(os.environ.get("DEADLINE", plan.get("budget_s", 580)))
+    deadline = time.monotonic() + float(os.environ.get("DEADLINE", plan.get("budget_s", 580)))
     reserve = float(plan.get("reserve_s", 100))
-    env = {**os.environ, **{k: str(v) for k, v in plan.get("env", {}).items()}}
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [ROOT, env.get("PYTHONPATH")]))
-    log = os.path.join(work, "drive.log")
+    for k, v in plan.get("env", {}).items():
+        os.environ[k] = str(v)
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [ROOT, os.environ.get("PYTHONPATH")]))
     at_once = min(plan.get("at_once", 1), len(plan["step"]))
-    if at_once > 1:
-        env.setdefault("XLA_PYTHON_CLIENT_MEM_FRACTION", f"{0.9 / at_once:.3f}")
-    printing = threading.Lock()
-
-    def say(text: str) -> None:
-        with printing:
-            print(f"[drive] {text}", flush=True)
-
-    def one(step: dict) -> dict:
+    say = lambda text: print(f"[drive] {text}", flush=True)
+    todo = jobs_of(plan, work, out, deadline, reserve)
+    outcomes = run_jobs(todo, at_once, say)
+    steps = []
+    for job, step in zip(todo, plan["step"], strict=True):
+        o = outcomes[job.name]
         row = {"name": step["name"], "kind": step["kind"]}
-        left = deadline - time.perf_counter() - reserve
-        if complete(step, work):
-            row["status"] = "complete in an earlier call"
-        elif left <= 30:
-            row["status"] = "not started: no time left in this call"
-        else:
-            cmd, resumed = command(step, work, out)
-            budget = min(float(step.get("budget_s", left)), left)
-            say(f"{step['name']}: {shlex.join(cmd)} (budget {budget:.0f} s)")
-            step_env = {**env, **{k: str(v) for k, v in step.get("env", {}).items()}}
-            row.update(command=shlex.join(cmd), resumed=resumed, at_once=at_once)
-            step_log = log if at_once == 1 else os.path.join(work, f"{step['name']}.log")
-            row.update(run_step(step, cmd, budget, step_env, step_log))
-            if step["kind"] == "script" and row["returncode"] == 0:
-                os.makedirs(os.path.join(work, step["name"]), exist_ok=True)
-                open(os.path.join(work, step["name"], "done"), "w").close()
-            row["status"] = "complete" if complete(step, work) else "stopped or failed"
-        say(f"{step['name']}: {row['status']}")
-        return row
-
-    with ThreadPoolExecutor(at_once) as pool:
-        steps = list(pool.map(one, plan["step"]))
+        if o.started is not None:
+            row.update(command=job.command, resumed=job.resumed, at_once=at_once)
+            row.update(returncode=o.returncode, seconds=o.ended - o.started)
+            row["budget_s"] = job.timeout
+        row["status"] = STATUS.get(o.status) or o.reason or "stopped or failed"
+        steps.append(row)
     from rlbench.provenance import environment_record
 
     record = {**environment_record(sys.argv), "plan": args.plan, "steps": steps}
@@ -199,6 +252,27 @@ def main(argv=None):
     for row in steps:
         print(f"| {row['name']} | {row['status']} | {row.get('seconds', 0):.0f} s |")
     return record
+
+
+def run_jobs(todo: list, at_once: int, say) -> dict:
+    """The steps, ``at_once`` side by side: on a GPU under CUDA MPS (the card's memory split
+    between them), elsewhere as plain processes."""
+    import contextlib
+
+    from rlbench import jobs, mps
+
+    gpus = mps.gpus()
+    share = mps.shared(say) if gpus and at_once > 1 else contextlib.nullcontext(None)
+    with share as mps_env:
+        slot = dict(mps_env or {})
+        if at_once > 1 and "XLA_PYTHON_CLIENT_MEM_FRACTION" not in os.environ:
+            slot["XLA_PYTHON_CLIENT_MEM_FRACTION"] = f"{0.9 / at_once:.3f}"
+        on_end = lambda j, o: say(f"{j.name}: {STATUS.get(o.status) or o.reason or o.status}")
+        sched = jobs.Scheduler({"device": [slot] * at_once}, echo=print, on_end=on_end, cwd=ROOT)
+        for j in todo:
+            if j.done() is False:
+                say(f"{j.name}: {j.command}")
+        return sched.run(todo)
 
 
 if __name__ == "__main__":

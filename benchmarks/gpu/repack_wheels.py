@@ -2,9 +2,11 @@
 
 Run from the repository root after `bash ../shared/gpu-wheelhouse.sh ...` (the line in setup.sh):
     python benchmarks/gpu/repack_wheels.py
-It removes the wheels nothing on the GPU host imports: mujoco_studio and pyopengl (the viewer and
-OpenGL, 12 MB; nothing renders there), arch, rliable, websockets and flask_cors (nothing rlbench,
-brax's trainers or MJX import; 1.7 MB). It rewrites mujoco_mjx without mujoco/mjx/test_data/ (6.5
+It removes the wheels nothing on the GPU host imports: mujoco_studio (the viewer, 8.7 MB), arch,
+rliable, websockets and flask_cors (nothing rlbench, brax's trainers or MJX import; 1.7 MB), and
+jedi and parso (IPython's optional completion; mediapy imports IPython.display; 5 MB). It keeps
+pyopengl (MuJoCo's EGL renderer), and recompresses imageio_ffmpeg (the ffmpeg binary videos are
+encoded with; the host has no system ffmpeg) with LZMA, 27 MB -> about 17 MB. It rewrites mujoco_mjx without mujoco/mjx/test_data/ (6.5
 MB of MJX's own test models, never read) and tfp_nightly without substrates/numpy/ and without
 python/ but for python/internal/, python/__init__.py and python/version.py (distrax imports only
 the JAX substrate, which reads those; 7.0 MB -> 2.7 MB; the SAC tests pass with it), dropping the
@@ -14,7 +16,7 @@ removed files' lines from each wheel's dist-info/RECORD.
 import pathlib
 import zipfile
 
-UNUSED = ("mujoco_studio-", "pyopengl-", "arch-", "rliable-", "websockets-", "flask_cors-")
+UNUSED = ("mujoco_studio-", "arch-", "rliable-", "websockets-", "flask_cors-", "jedi-", "parso-")
 
 
 _TFP_FILES = (
@@ -36,10 +38,11 @@ def _mjx_keep(name: str) -> bool:
     return not name.startswith("mujoco/mjx/test_data/")
 
 
-def repack(path: pathlib.Path, keep) -> None:
-    """Rewrites wheel `path` with only the members `keep` accepts (and their RECORD lines)."""
+def repack(path: pathlib.Path, keep, method=zipfile.ZIP_DEFLATED) -> None:
+    """Rewrites wheel `path` with only the members `keep` accepts (and their RECORD lines),
+    compressed with `method` (pip extracts with Python's zipfile, which reads LZMA too)."""
     tmp = path.with_suffix(".tmp")
-    with zipfile.ZipFile(path) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
+    with zipfile.ZipFile(path) as src, zipfile.ZipFile(tmp, "w", method) as dst:
         for info in src.infolist():
             if not keep(info.filename):
                 continue
@@ -47,6 +50,7 @@ def repack(path: pathlib.Path, keep) -> None:
             if info.filename.endswith(".dist-info/RECORD"):
                 lines = data.decode().splitlines()
                 data = ("\n".join(ln for ln in lines if keep(ln.split(",", 1)[0])) + "\n").encode()
+            info.compress_type = method
             dst.writestr(info, data)
     before, after = path.stat().st_size, tmp.stat().st_size
     tmp.replace(path)
@@ -63,6 +67,8 @@ def main() -> None:
             repack(wheel, _mjx_keep)
         elif wheel.name.startswith("tfp_nightly-"):
             repack(wheel, _tfp_keep)
+        elif wheel.name.startswith("imageio_ffmpeg-"):
+            repack(wheel, lambda name: True, zipfile.ZIP_LZMA)
     kept = list(whl.glob("*.whl"))
     print(f"{len(kept)} wheels, {sum(w.stat().st_size for w in kept) / 2**20:.1f} MiB")
 

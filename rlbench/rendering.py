@@ -1,0 +1,108 @@
+"""Which OpenGL platform MuJoCo renders with, decided before anything imports MuJoCo's GL
+bindings (MuJoCo reads ``MUJOCO_GL`` once, at the import of its renderer), and whether this
+host can render and encode at all, found out in child processes that a timeout can kill: a
+failed first render can leave MuJoCo's native initialisation locked, so a second render in the
+same process waits for ever.
+
+- ``MUJOCO_GL``: the user's own value wins; else EGL on a GPU host and OSMesa elsewhere, never
+  GLFW (it needs a display and warns on a headless machine).
+- MP4s are encoded with the system's ``ffmpeg`` or, where there is none, the one the
+  ``imageio-ffmpeg`` wheel ships.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+
+# rlbench's own default is marked, so that child processes, which inherit it, can tell it from
+# a user's choice
+_DEFAULTED = "RLBENCH_DEFAULT_MUJOCO_GL"
+_set = os.environ.get("MUJOCO_GL") or None
+USER_CHOICE = None if _set is not None and _set == os.environ.get(_DEFAULTED) else _set
+PROBE_TIMEOUT_S = 45.0  # one platform's attempt at one frame
+
+
+def gpu_host() -> bool:
+    return os.path.exists("/dev/nvidia0")
+
+
+def candidates() -> list[str]:
+    """The platforms to try, in order: the user's alone where set."""
+    if USER_CHOICE:
+        return [USER_CHOICE]
+    return ["egl", "osmesa"] if gpu_host() else ["osmesa", "egl"]
+
+
+def choose_default() -> None:
+    """Set MUJOCO_GL to the first candidate unless the user set it (rlbench's import does this)."""
+    if not os.environ.get("MUJOCO_GL"):
+        os.environ["MUJOCO_GL"] = os.environ[_DEFAULTED] = candidates()[0]
+
+
+def encoder() -> str:
+    """The ffmpeg binary videos are encoded with; RuntimeError naming what to install."""
+    found = shutil.which("ffmpeg")
+    if found:
+        return found
+    try:
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError) as e:
+        raise RuntimeError(
+            f"no ffmpeg to encode MP4s ({e}); pip install imageio-ffmpeg, or install ffmpeg"
+        ) from None
+
+
+# One frame of a one-geom model, in a fresh interpreter: exit 0 where the platform renders.
+_ONE_FRAME = (
+    "import mujoco; m = mujoco.MjModel.from_xml_string("
+    "\"<mujoco><worldbody><geom size='1'/></worldbody></mujoco>\"); "
+    "r = mujoco.Renderer(m, 16, 16); assert r.render().shape == (16, 16, 3)"
+)
+
+
+def _attempt(platform: str, timeout: float) -> str | None:
+    """None where ``platform`` renders a frame in a child process, else why not (one line)."""
+    env = {**os.environ, "MUJOCO_GL": platform}
+    env.pop("PYOPENGL_PLATFORM", None)
+    try:
+        out = subprocess.run(
+            [sys.executable, "-c", _ONE_FRAME],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            start_new_session=True,
+        )
+    except subprocess.TimeoutExpired:
+        return f"no frame in {timeout:.0f} s"
+    if out.returncode == 0:
+        return None
+    lines = [ln.strip() for ln in out.stderr.splitlines() if ln.strip()]
+    errors = [ln for ln in lines if "Error" in ln or "error" in ln]
+    return (errors or lines or [f"exit {out.returncode}"])[-1][:300]
+
+
+def probe(timeout: float = PROBE_TIMEOUT_S) -> dict:
+    """Whether videos can be made here: {"backend": the first platform that renders} with the
+    encoder, or {"backend": None, "reason": one line saying why not and what to install}."""
+    try:
+        ffmpeg = encoder()
+    except RuntimeError as e:
+        return {"backend": None, "reason": str(e)}
+    tried = []
+    for platform in candidates():
+        why = _attempt(platform, timeout)
+        if why is None:
+            return {"backend": platform, "encoder": ffmpeg, "tried": tried}
+        tried.append(f"MUJOCO_GL={platform}: {why}")
+    hint = (
+        "set MUJOCO_GL=egl or osmesa (or leave it unset)"
+        if USER_CHOICE
+        else "install Debian's libosmesa6 (CPU) or run on a GPU host (EGL)"
+    )
+    return {"backend": None, "reason": f"nothing renders here ({'; '.join(tried)}); {hint}"}
