@@ -71,9 +71,34 @@ def is_closed_loop_callback(exc_type, exc, tb) -> bool:
     )
 
 
+def posted_to_closed_loop(exc_type, exc, tb) -> bool:
+    """Whether an exception is ``RuntimeError('Event loop is closed')`` raised inside
+    ``loop.call_soon_threadsafe``, wherever it was called from."""
+    names = []
+    while tb is not None:
+        names.append(tb.tb_frame.f_code.co_name)
+        tb = tb.tb_next
+    return (
+        exc_type is RuntimeError
+        and str(exc) == "Event loop is closed"
+        and "call_soon_threadsafe" in names[-3:]
+    )
+
+
+class _ClosedLoopRecords(logging.Filter):
+    """Drops concurrent.futures' "exception calling callback" records of a late callback."""
+
+    def filter(self, record):
+        return not (record.exc_info and posted_to_closed_loop(*record.exc_info))
+
+
 def drop_closed_loop_callbacks() -> None:
-    """Let ``sys.excepthook`` skip ``is_closed_loop_callback`` exceptions; everything else
-    goes to the hook that was there before."""
+    """Keep the late callbacks of a failed save from printing, on every path they take: from
+    native code to ``sys.excepthook`` (``is_closed_loop_callback``), from a worker thread to
+    ``threading.excepthook``, from a future's done-callback to the ``concurrent.futures``
+    logger, and as an unraisable exception; everything else goes where it went before."""
+    import threading
+
     previous = sys.excepthook
     if getattr(previous, "_rlbench_closed_loop_filter", False):
         return
@@ -84,6 +109,21 @@ def drop_closed_loop_callbacks() -> None:
 
     hook._rlbench_closed_loop_filter = True
     sys.excepthook = hook
+    thread_hook = threading.excepthook
+
+    def in_thread(args):
+        if not posted_to_closed_loop(args.exc_type, args.exc_value, args.exc_traceback):
+            thread_hook(args)
+
+    threading.excepthook = in_thread
+    unraisable = sys.unraisablehook
+
+    def unraisable_hook(args):
+        if not posted_to_closed_loop(args.exc_type, args.exc_value, args.exc_traceback):
+            unraisable(args)
+
+    sys.unraisablehook = unraisable_hook
+    logging.getLogger("concurrent.futures").addFilter(_ClosedLoopRecords())
 
 
 def cache_dir() -> str | None:

@@ -69,6 +69,7 @@ class Outcome:
     marks: dict = dataclasses.field(default_factory=dict)
     reason: str = ""
     slot: dict = dataclasses.field(default_factory=dict)
+    pid: int | None = None  # also its process group's id
 
     def to_json(self) -> dict:
         return {k: v for k, v in dataclasses.asdict(self).items() if v not in (None, "", {})}
@@ -215,7 +216,7 @@ class Scheduler:
         self.running[j.name] = r
         selector.register(proc.stdout, selectors.EVENT_READ, r)
         o = self.outcomes[j.name]
-        o.started, o.status, o.slot = self.now(), "running", r.slot
+        o.started, o.status, o.slot, o.pid = self.now(), "running", r.slot, proc.pid
 
     def _read(self, selector, timeout: float) -> None:
         if not self.running:

@@ -48,8 +48,8 @@ def draw_timeline(study: dict, out_dir: str) -> str | None:
         return None
     last, plan = sessions[-1], study["plan"]
     title = (
-        f"study={plan['study']}: {len(plan['runs'])} runs x {plan['seeds']} seeds on "
-        f"{last.get('device', '?')} ({last.get('where', '')})"
+        f"study={plan['study']}: {len(plan['runs'])} runs x {plan['seeds']} seeds, "
+        f"{last.get('where') or last.get('device', '?')}"
     )
     return timeline.draw(last, SEED_STUDY_HOURS, title, os.path.join(out_dir, "timeline.png"))
 

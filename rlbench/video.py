@@ -4,7 +4,7 @@ Rolls out one deterministic episode per seed (``rlbench.evaluate.rollouts``), or
 episodes the run's Gymnasium check played (``--gymnasium-episodes``), renders them with MuJoCo's
 own renderer, headless (``rlbench.rendering`` chooses MUJOCO_GL: EGL on a GPU host, OSMesa
 elsewhere), and writes ``videos/seed_<i>.mp4`` and ``videos/mosaic.mp4`` with every seed side by
-side, each tile labelled with its seed and return.
+side, each tile labelled with its seed and return, and ``videos/mosaic.png``, its middle frame.
 
   python -m rlbench.video --probe FILE   # can this host render and encode? (a study asks once)
 """
@@ -133,8 +133,27 @@ def write_videos(
                 f"seed {s + 1}/{len(r['returns'])}: {len(frames)} frames ({time.perf_counter() - t0:.0f} s)"
             )
     path = os.path.join(out_dir, "mosaic.mp4")
-    write_video(path, mosaic(tiles, columns=min(len(tiles), 3)), fps)
-    return [*paths, path]
+    both = mosaic(tiles, columns=min(len(tiles), 3))
+    write_video(path, both, fps)
+    still = os.path.join(out_dir, "mosaic.png")
+    write_still(still, both[len(both) // 2])
+    return [*paths, path, still]
+
+
+def write_still(path: str, frame: np.ndarray) -> None:
+    """One frame [H, W, 3] as a PNG (a mosaic's middle frame: what a report or a page shows where
+    the MP4s are too large to keep)."""
+    from PIL import Image
+
+    from rlbench.results import atomic_path
+
+    tmp, commit = atomic_path(path)
+    try:
+        Image.fromarray(frame).save(tmp, optimize=True)
+        commit()
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
 
 
 def probe_main(path: str) -> None:

@@ -104,3 +104,35 @@ def test_no_gymnasium_counterpart_is_refused_before_work(tmp_path):
     )
     with pytest.raises(SystemExit):
         evaluate.main([str(tmp_path), "--gymnasium"])
+
+
+def test_seeds_played_in_worker_processes_score_the_same(hopper_run):
+    """--workers: the seeds in spawned processes give exactly the one-process returns, and the
+    check writes the episodes the videos and gait labels reuse."""
+    run = evaluate.load_run(hopper_run[0])
+    one, lengths, first = evaluate.gymnasium_returns(run, 2, 7, workers=1)
+    two, lengths2, first2 = evaluate.gymnasium_returns(run, 2, 7, workers=2)
+    np.testing.assert_array_equal(one, two)
+    np.testing.assert_array_equal(lengths, lengths2)
+    np.testing.assert_array_equal(first["qpos"], first2["qpos"])
+
+
+def test_ctrl_c_ends_an_evaluation_at_once(hopper_run):
+    """rlbench.evaluate stops within seconds of Ctrl-C in the middle of its Gymnasium episodes,
+    with status 130 and one line."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    env = {**os.environ, "JAX_PLATFORMS": "cpu", "PYTHONUNBUFFERED": "1"}
+    cmd = [sys.executable, "-m", "rlbench.evaluate", hopper_run[0], "--gymnasium"]
+    p = subprocess.Popen(cmd + ["--episodes", "500"], env=env, stderr=subprocess.PIPE, text=True)
+    time.sleep(12)  # imports, the policy, the first episodes: well inside its work
+    assert p.poll() is None
+    t0 = time.time()
+    p.send_signal(signal.SIGINT)
+    code = p.wait(timeout=30)
+    err = p.stderr.read()
+    assert code == 130 and time.time() - t0 < 10 and "interrupted" in err, err[-2000:]
+    assert "Traceback" not in err

@@ -259,3 +259,34 @@ def test_a_late_callback_onto_a_closed_loop_is_dropped_and_other_errors_are_not(
         assert "another error" in capsys.readouterr().err
     finally:
         sys.excepthook = previous
+
+
+LATE_CALLBACKS = """
+import asyncio, concurrent.futures, sys, threading
+from rlbench import console
+loop = asyncio.new_event_loop()
+loop.close()
+console.drop_closed_loop_callbacks()
+t = threading.Thread(target=loop.call_soon_threadsafe, args=(print,))
+t.start(); t.join()
+with concurrent.futures.ThreadPoolExecutor(1) as pool:
+    f = pool.submit(lambda: None)
+    f.result()
+    f.add_done_callback(lambda _: loop.call_soon_threadsafe(print))
+print("late callbacks posted", file=sys.stderr, flush=True)
+t = threading.Thread(target=lambda: 1 / 0)
+t.start(); t.join()
+"""
+
+
+def test_a_late_callback_from_a_thread_or_a_future_prints_nothing():
+    """The same late callback from a worker thread (threading.excepthook) or a future's
+    done-callback (the concurrent.futures logger) is dropped too; another error in a thread
+    still prints (in a fresh interpreter: pytest keeps thread exceptions for itself)."""
+    out = subprocess.run(
+        [sys.executable, "-c", LATE_CALLBACKS], capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr
+    before, _, after = out.stderr.partition("late callbacks posted")
+    assert "Event loop is closed" not in out.stderr and "Traceback" not in before, out.stderr
+    assert "ZeroDivisionError" in after

@@ -32,7 +32,7 @@ def test_video_of_a_few_frames_on_cpu(tmp_path):
     import mediapy
 
     from rlbench import envs
-    from rlbench.video import CRF, label, mosaic, render_frames
+    from rlbench.video import label, mosaic, render_frames, write_video
 
     env = envs.make("hopper")
     m = env.mj_model
@@ -45,7 +45,7 @@ def test_video_of_a_few_frames_on_cpu(tmp_path):
     video = mosaic(tiles, columns=2)
     assert video.shape == (4, 64, 192, 3)
     path = tmp_path / "mosaic.mp4"
-    mediapy.write_video(str(path), video, fps=10, crf=CRF)
+    write_video(str(path), video, fps=10)  # the system's ffmpeg, else imageio-ffmpeg's
     assert len(mediapy.read_video(str(path))) == 4
 
 
@@ -134,3 +134,35 @@ def test_final_returns_without_an_evaluation_are_named_as_training_means():
     mixed = {k: np.concatenate([evaluated[k], stopped[k][:1]]) for k in evaluated}
     np.testing.assert_array_equal(final_returns(mixed), [12.0, 5.0])
     assert "mixed" in no_eval_note([{"dir": "/r/mixed", "metrics": mixed}])
+
+
+BLOCKED = """
+import sys, threading
+from rlbench.console import interruptible
+print("working", file=sys.stderr, flush=True)
+interruptible(threading.Event().wait)  # blocked inside a C call until the end of time
+"""
+
+
+def test_interruptible_work_ends_at_once_on_ctrl_c_or_sigterm():
+    """What rlbench.video, .evaluate and .report run under: their work blocked in C (a renderer,
+    a compiler) still ends within seconds of SIGINT or SIGTERM, status 130, one line."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        p = subprocess.Popen(
+            [sys.executable, "-c", BLOCKED],
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, "JAX_PLATFORMS": "cpu"},
+        )
+        assert p.stderr.readline().strip() == "working"
+        time.sleep(0.5)
+        t0 = time.time()
+        p.send_signal(sig)
+        assert p.wait(timeout=10) == 130 and time.time() - t0 < 5
+        assert "interrupted" in p.stderr.read()

@@ -72,48 +72,80 @@ def check_quick_study(root) -> None:
     assert record["plan"]["study"] == "quick" and record["wall_seconds"] > 0
 
 
-PROBES = """
-seeds: 2
-episodes: 2
-runs:
-  ppo_probe: [algo=ppo, env=pointmass, total_steps=24000, algo.num_envs=4, algo.rollout_steps=100, algo.num_minibatches=4, algo.num_epochs=2, chunk_iterations=3]
-  sac_probe: [algo=sac, env=pointmass, total_steps=6000, algo.warmup_steps=1000, "algo.actor_hidden=[16,16]", "algo.critic_hidden=[16,16]", chunk_iterations=1]
+HANGING_FFMPEG = """#!/bin/sh
+touch "$(dirname "$0")/started"
+exec sleep 600
 """
 
 
-@pytest.mark.xdist_group("study_devices")
-def test_a_study_runs_one_per_device_stops_and_resumes_without_recomputing(tmp_path):
-    spec = tmp_path / "probes.yaml"
-    spec.write_text(PROBES)
-    devices = {"XLA_FLAGS": "--xla_force_host_platform_device_count=2"}
-    args = [f"study={spec}", f"out_dir={tmp_path / 'studies'}", "algo.learning_rate=1e-3"]
-    log_path = tmp_path / "log"
-    with open(log_path, "w") as log:
-        proc = study(args, tmp_path, devices, wait=False, log=log)
-        deadline = time.time() + 600
-        while time.time() < deadline and proc.poll() is None:
-            if re.search(r"\[ppo_probe\] \[#+ *\] iter", open(log_path).read()):
-                break
-            time.sleep(0.2)
-        proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=600) == 0
-    text = open(log_path).read()
-    assert "2 at a time on 2 x cpu" in text and "Traceback" not in text, text[-3000:]
-    d = only_study_dir(tmp_path / "studies")
-    assert "resume=" in text and not os.path.exists(os.path.join(d, "report.md"))
-    done_before = {
-        r: os.path.getmtime(os.path.join(d, r, "summary.json"))
-        for r in ("ppo_probe", "sac_probe")
-        if os.path.exists(os.path.join(d, r, "summary.json"))
-        and results.read_summary(os.path.join(d, r))["complete"]
-    }
-    out = study([f"resume={d}"], tmp_path, devices)
+def _mtimes(d, names):
+    return {n: os.path.getmtime(os.path.join(d, r, n)) for r in RUNS for n in names}
+
+
+RUNS = ("ppo_halfcheetah", "sac_halfcheetah")
+
+
+@pytest.mark.xdist_group("study")
+def test_a_study_that_cannot_render_finishes_and_a_stuck_video_stops_it(tmp_path):
+    """Where nothing renders (GLFW without a display), the quick study says once why its videos
+    are skipped, writes its report and exits 0, within a time a hang would exceed. Resumed where
+    rendering works but the encoder hangs (an ffmpeg that never returns), it stops within 10 s
+    of SIGTERM, keeping everything; resumed again, it films both runs without training or
+    checking anything again."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env.pop("RLBENCH_DEFAULT_MUJOCO_GL", None)
+    env.update(JAX_PLATFORMS="cpu", PYTHONPATH=ROOT, MUJOCO_GL="glfw")
+    cmd = [sys.executable, "-m", "rlbench.study", "study=quick", f"out_dir={tmp_path / 's'}"]
+    out = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr[-3000:]
-    for r, mtime in done_before.items():  # finished runs kept, not recomputed
-        assert os.path.getmtime(os.path.join(d, r, "summary.json")) == mtime
-    for r in ("ppo_probe", "sac_probe"):
-        s = results.read_summary(os.path.join(d, r))
-        assert s["complete"] and s["device"]["seed_devices"] == 1  # one run per device
+    assert out.stderr.count("videos skipped") == 1 and "Traceback" not in out.stderr
+    assert "GLFW" not in out.stderr.replace("MUJOCO_GL=glfw", ""), out.stderr[-3000:]
+    d = only_study_dir(tmp_path / "s")
     assert os.path.exists(os.path.join(d, "report.md"))
+    assert not any(os.path.exists(os.path.join(d, r, "videos", "mosaic.mp4")) for r in RUNS)
+    kept = _mtimes(d, ("summary.json", "gymnasium_eval.json"))
+
+    fake = tmp_path / "bin"
+    fake.mkdir()
+    (fake / "ffmpeg").write_text(HANGING_FFMPEG)
+    (fake / "ffmpeg").chmod(0o755)
+    del env["MUJOCO_GL"]  # rlbench chooses: OSMesa, else EGL
+    stuck = {**env, "PATH": f"{fake}{os.pathsep}{env['PATH']}"}
+    with open(tmp_path / "log", "w") as log:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "rlbench.study", f"resume={d}"],
+            cwd=tmp_path,
+            env=stuck,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
+        deadline = time.time() + 600
+        while not (fake / "started").exists() and proc.poll() is None and time.time() < deadline:
+            time.sleep(0.2)
+        assert (fake / "started").exists(), open(tmp_path / "log").read()[-3000:]
+        t0 = time.time()
+        proc.send_signal(signal.SIGTERM)
+        code = proc.wait(timeout=60)
+        assert time.time() - t0 < 10
+    text = open(tmp_path / "log").read()
+    assert code == 0 and f"resume={d}" in text and "Traceback" not in text, text[-3000:]
+
+    out = subprocess.run(
+        [sys.executable, "-m", "rlbench.study", f"resume={d}"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert _mtimes(d, ("summary.json", "gymnasium_eval.json")) == kept  # nothing recomputed
+    for r in RUNS:
+        assert os.path.getsize(os.path.join(d, r, "videos", "mosaic.mp4")) > 1000
+        assert os.path.exists(os.path.join(d, r, "videos", "mosaic.png"))
     record = json.load(open(os.path.join(d, "study.json")))
-    assert [x["resumed"] for x in record["sessions"]] == [False, True]
+    assert [x["resumed"] for x in record["sessions"]] == [False, True, True]
+    last = record["sessions"][-1]
+    assert last["jobs"]["ppo_halfcheetah/train"]["status"] == "done earlier"
+    assert set(last["timeline"]) == set(RUNS) and "video" in last["timeline"]["ppo_halfcheetah"]
+    assert os.path.exists(os.path.join(d, "timeline.png"))

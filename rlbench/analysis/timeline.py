@@ -68,6 +68,7 @@ def draw(session: dict, seed_study_hours: float, title: str, path: str) -> str |
     minutes = session["seconds"] / 60
     total.barh([1, 0], [minutes, 60 * seed_study_hours], color=["#3182bd", "#bdbdbd"])
     total.set_xscale("log")
+    total.set_xlim(left=min(1.0, minutes / 2))
     total.set_yticks(
         [1, 0], [f"this study: {minutes:.1f} min", f"seed study's trials: {seed_study_hours:.0f} h"]
     )
