@@ -79,7 +79,8 @@ def _pm(mean, std) -> str:
     return f"{mean:,.0f} ± {std:,.0f}"
 
 
-def run_rows() -> list[str]:
+def run_rows(dirs: list[str] | None = None) -> list[str]:
+    """The runs table: every run under runs/, or ``dirs``."""
     rows = [
         "| run | algo | env | form | solver | seeds | steps per seed | MJX | Gymnasium "
         "| Gymnasium episodes: min / median / max (failed) | card "
@@ -88,7 +89,7 @@ def run_rows() -> list[str]:
     ]
     from rlbench.report import episode_spread
 
-    for d in run_dirs():
+    for d in run_dirs() if dirs is None else dirs:
         path = os.path.join(d, "summary.json")
         s, cfg = _read(path), _config(d)
         rel = os.path.relpath(d, RESULTS)
@@ -365,6 +366,34 @@ def sac_hopper_section() -> list[str]:
     return lines
 
 
+def study_section() -> list[str]:
+    """Each committed study (benchmarks/results/studies/): its command, card, whole-process
+    wall-clock, how its runs shared the card, and its runs' table."""
+    lines = [
+        "## Studies",
+        "",
+        "Whole studies, each one command (`python -m rlbench.study ...`): every run, its Gymnasium "
+        "check, its video still and the study's report.md with the timeline of where the time "
+        "went. Wall-clock: the whole process, start to report.",
+        "",
+    ]
+    for path in sorted(glob.glob(os.path.join(RESULTS, "studies", "*", "study.json"))):
+        d = os.path.dirname(path)
+        rel = os.path.relpath(d, RESULTS)
+        r = _read(path)
+        last = r["sessions"][-1]
+        lines += [
+            f"### [{rel}](../benchmarks/results/{rel}/report.md)",
+            "",
+            f"`{r['command']}` on {last['device']}, {last['where']}: "
+            f"{r['wall_seconds'] / 60:.1f} min in all ({last['date'][:10]}).",
+            "",
+            *run_rows([os.path.join(d, label) for label in r["plan"]["runs"]]),
+            "",
+        ]
+    return lines
+
+
 def render() -> str:
     return "\n".join(
         [
@@ -373,6 +402,7 @@ def render() -> str:
             "",
             *run_rows(),
             "",
+            *study_section(),
             *shape_section(),
             "",
             *sac_hopper_section(),
