@@ -175,7 +175,8 @@ def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say
                 done(futures[f], f.result(), t0)
     else:
         for s in range(seeds):
-            done(s, play_seed(run, s, episodes, seed), time.perf_counter())
+            t_seed = time.perf_counter()
+            done(s, play_seed(run, s, episodes, seed), t_seed)
     first = {k: [f[k] for f in firsts] for k in firsts[0]}
     T = max(len(x) for x in first["x_velocity"])
     pad = lambda x: np.concatenate([x, np.repeat(x[-1:], T - len(x), 0)])  # hold the last pose
