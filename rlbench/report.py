@@ -34,8 +34,12 @@ STUDY_MINUTES = {
 }
 # Its trials per configuration: 5 of PPO on each environment, 3 of SAC on Hopper, 1 on
 # HalfCheetah; with STUDY_MINUTES, 14 hours of trials in all.
-STUDY_TRIALS = {("ppo", "hopper"): 5, ("ppo", "halfcheetah"): 5, ("sac", "hopper"): 3}
-STUDY_TRIALS[("sac", "halfcheetah")] = 1
+STUDY_TRIALS = {
+    ("ppo", "hopper"): 5,
+    ("ppo", "halfcheetah"): 5,
+    ("sac", "hopper"): 3,
+    ("sac", "halfcheetah"): 1,
+}
 SEED_STUDY_HOURS = sum(STUDY_MINUTES[k] * n for k, n in STUDY_TRIALS.items()) / 60
 
 
