@@ -15,7 +15,6 @@ import math
 import os
 import signal
 import sys
-import threading
 import time
 
 from rlbench import checkpoint, results
@@ -75,13 +74,6 @@ def stop_requests(say):
             signal.signal(s, handler)
 
 
-# Tracing and lowering one program at a time in a process: a study's runs, traced at once in
-# worker threads, otherwise came out as different (equivalent) programs from one process to the
-# next, so the persistent compilation cache missed on a study's second start. XLA's compiles,
-# the slow part, still run side by side.
-LOWERING = threading.Lock()
-
-
 class Chunks:
     """One compiled program per chunk length (every chunk but perhaps the last has the same
     length), compiled ahead of its first call with its seconds added to ``wall``."""
@@ -101,8 +93,7 @@ class Chunks:
         if n not in self._compiled:
             t0 = time.perf_counter()
             self._console.compiling()
-            with LOWERING:
-                lowered = self._jit(n).lower(state, 0)
+            lowered = self._jit(n).lower(state, 0)
             self._compiled[n] = wait_for(lowered.compile, on_wait=self._console.compiling)
             spent = time.perf_counter() - t0
             self._wall["compile_seconds"] += spent
@@ -150,15 +141,14 @@ class Prepared:
     env: object
 
 
-def prepare(run_cfg, algo_cfg, devices: list | None = None) -> Prepared:
+def prepare(run_cfg, algo_cfg) -> Prepared:
     """Devices, algorithm and environment of a run, refused (ConfigError) where the seeds do not
-    divide over the devices or would not fit in their memory. ``devices``: exactly these devices
-    instead of ``run_cfg.devices``."""
+    divide over the devices or would not fit in their memory."""
     from rlbench import envs
     from rlbench.parallel import SeedSharding
 
     try:
-        placement = SeedSharding.create(run_cfg.devices, run_cfg.seeds, only=devices)
+        placement = SeedSharding.create(run_cfg.devices, run_cfg.seeds)
     except ValueError as e:
         raise ConfigError(str(e)) from None
     algo = ALGORITHMS[run_cfg.algo].load()
@@ -174,19 +164,15 @@ def execute(
     console,
     resume: bool = False,
     command: str = "",
-    flag: StopFlag | None = None,
     prepared: Prepared | None = None,
 ) -> dict:
     """Train every seed of one configuration into ``run_dir`` (claimed by the caller) and write
-    its files; ``resume`` continues from its checkpoint where it has one. ``flag``: a stop flag
-    the caller installed (a study's, shared by its runs); else one is installed for the run.
-    ``prepared``: from ``prepare`` (built here if not given). -> the summary ({} when stopped
-    before its first chunk)."""
+    its files; ``resume`` continues from its checkpoint where it has one. Ctrl-C or SIGTERM
+    stops it after the chunk in flight (``stop_requests``). ``prepared``: from ``prepare`` (built
+    here if not given). -> the summary ({} when stopped before its first chunk)."""
     prepared = prepared or prepare(run_cfg, algo_cfg)
-    if flag is None:
-        with stop_requests(console.line) as own:
-            return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, own, prepared)
-    return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared)
+    with stop_requests(console.line) as flag:
+        return _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared)
 
 
 def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared) -> dict:
@@ -217,8 +203,7 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
             results.write_config(run_dir, config_text, command)
         init = placement.jit(over_seeds(lambda k: algo.init(algo_cfg, env, k)))
         placed = placement.put(keys)
-        with LOWERING:
-            lowered = init.lower(placed)
+        lowered = init.lower(placed)
         state = wait_for(lambda: lowered.compile()(placed))
     chunks = Chunks(placement, algo, algo_cfg, env, record.wall, console)
     sinks = Sinks(run_dir, run_cfg, algo, main_process, _without_total(config_text), console)

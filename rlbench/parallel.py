@@ -102,12 +102,9 @@ class SeedSharding:
     mesh: jax.sharding.Mesh
 
     @classmethod
-    def create(
-        cls, devices: str | int = "all", seeds: int | None = None, only: list | None = None
-    ) -> SeedSharding:
-        """The mesh over ``devices`` ("all" or the first N), or over exactly the devices ``only``
-        (a study placing one run per device)."""
-        chosen = list(only) if only else select_devices(devices)
+    def create(cls, devices: str | int = "all", seeds: int | None = None) -> SeedSharding:
+        """The mesh over ``devices`` ("all" or the first N)."""
+        chosen = select_devices(devices)
         if seeds is not None:
             check_divisible(seeds, len(chosen))
         return cls(jax.sharding.Mesh(np.asarray(chosen), (SEED_AXIS,)))
