@@ -44,6 +44,15 @@ def gpus() -> list[dict]:
     return found
 
 
+def slot_env(mps_env: dict | None, at_once: int) -> dict:
+    """The environment of one of ``at_once`` processes sharing a GPU: MPS's (where it runs) and,
+    unless the user set it, an equal share of the card's memory, 0.9 / at_once."""
+    slot = dict(mps_env or {})
+    if at_once > 1 and "XLA_PYTHON_CLIENT_MEM_FRACTION" not in os.environ:
+        slot["XLA_PYTHON_CLIENT_MEM_FRACTION"] = f"{0.9 / at_once:.3f}"
+    return slot
+
+
 # A CUDA client in a few lines, without JAX: creating a context goes through the MPS server
 _CLIENT = (
     "import ctypes, sys; c = ctypes.CDLL('libcuda.so.1'); d = ctypes.c_int(); "

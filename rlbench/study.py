@@ -57,9 +57,9 @@ def pools(plan: Plan, mps_env: dict | None, gpus: list[dict]) -> tuple[dict, str
         per = 1
     else:
         per = plan.per_device or min(len(plan.runs), MAX_AT_ONCE)
-    slot = dict(mps_env or {})
-    if per > 1 and "XLA_PYTHON_CLIENT_MEM_FRACTION" not in os.environ:
-        slot["XLA_PYTHON_CLIENT_MEM_FRACTION"] = f"{0.9 / per:.3f}"  # the card's memory shared
+    from rlbench.mps import slot_env
+
+    slot = slot_env(mps_env, per)
     device = [{**slot, "CUDA_VISIBLE_DEVICES": str(g["index"])} for _ in range(per) for g in gpus]
     how = "under CUDA MPS" if mps_env else "one at a time (no MPS)"
     return {"device": device, "host": host_pool}, (

@@ -264,9 +264,7 @@ def run_jobs(todo: list, at_once: int, say) -> dict:
     gpus = mps.gpus()
     share = mps.shared(say) if gpus and at_once > 1 else contextlib.nullcontext(None)
     with share as mps_env:
-        slot = dict(mps_env or {})
-        if at_once > 1 and "XLA_PYTHON_CLIENT_MEM_FRACTION" not in os.environ:
-            slot["XLA_PYTHON_CLIENT_MEM_FRACTION"] = f"{0.9 / at_once:.3f}"
+        slot = mps.slot_env(mps_env, at_once)
         on_end = lambda j, o: say(f"{j.name}: {STATUS.get(o.status) or o.reason or o.status}")
         sched = jobs.Scheduler({"device": [slot] * at_once}, echo=print, on_end=on_end, cwd=ROOT)
         for j in todo:
