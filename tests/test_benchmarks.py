@@ -64,19 +64,19 @@ def test_driver_runs_a_plan_then_keeps_and_resumes_in_a_second_call(tmp_path):
     work, out = tmp_path / "w", tmp_path / "out"
     plan = os.path.join(ROOT, "benchmarks", "plans", "small.toml")
     _drive([plan, "--work", str(work), "--out", str(out)], tmp_path)
-    first = json.loads((out / "small.json").read_text())
+    first = json.loads((out / "drive_small.json").read_text())
     assert [s["status"] for s in first["steps"]] == ["complete"] * 3, first["steps"]
     summary_path = work / "probe_sac" / "summary.json"
     summary = json.loads(summary_path.read_text())
     summary["complete"] = False
     summary_path.write_text(json.dumps(summary))
     _drive([plan, "--work", str(work), "--out", str(out)], tmp_path)
-    second = json.loads((out / "small.json").read_text())
+    second = json.loads((out / "drive_small.json").read_text())
     ppo, sac, script = second["steps"]
     assert ppo["status"] == script["status"] == "complete in an earlier call"
     assert sac["resumed"] and sac["returncode"] == 0 and sac["status"] == "complete"
     assert "resume=" in sac["command"]
-    names = tarfile.open(out / "small.tgz").getnames()
+    names = tarfile.open(out / "drive_small.tgz").getnames()
     assert any(n.endswith("probe_ppo/summary.json") for n in names)
     assert not any("checkpoint" in n.split("/") for n in names)
 

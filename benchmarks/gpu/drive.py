@@ -20,9 +20,10 @@ wall-clocks are then contended, and the record says so). Each step gets at most 
 and never runs into the last ``reserve_s`` (default 100) of the call: then it gets SIGTERM, so a
 run or study finishes its chunk and writes everything, and a later call with the same ``--work``
 (on the same warm machine) resumes it. Steps already complete are skipped. Everything the steps
-wrote, but checkpoints and TensorBoard files, is packed into ``<out>/<plan>.tgz``, with
-``<out>/<plan>.json`` recording each step's command, seconds and exit code, the device, versions
-and commit. ``--detach`` runs the driver in the background, past the end of the GPU call that
+wrote, but checkpoints and TensorBoard files, is packed into ``<out>/drive_<plan>.tgz``, with
+``<out>/drive_<plan>.json`` recording each step's command, seconds and exit code, the device,
+versions and commit (prefixed names, so that a step's own ``{out}/<plan>.json`` is never
+overwritten). ``--detach`` runs the driver in the background, past the end of the GPU call that
 started it, and ``--wait S`` in a later call on the same machine follows it.
 """
 
@@ -246,9 +247,9 @@ def main(argv=None):
     from rlbench.provenance import environment_record
 
     record = {**environment_record(sys.argv), "plan": args.plan, "steps": steps}
-    with open(os.path.join(out, f"{name}.json"), "w") as f:
+    with open(os.path.join(out, f"drive_{name}.json"), "w") as f:
         json.dump(record, f, indent=2)
-    pack(work, os.path.join(out, f"{name}.tgz"))
+    pack(work, os.path.join(out, f"drive_{name}.tgz"))
     for row in steps:
         print(f"| {row['name']} | {row['status']} | {row.get('seconds', 0):.0f} s |")
     return record
