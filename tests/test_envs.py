@@ -1,5 +1,7 @@
 """The MJX environments against Gymnasium's own Hopper-v4 and HalfCheetah-v4."""
 
+import contextlib
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -212,10 +214,10 @@ def test_brax_model_option():
 
 def test_ant_matches_gymnasium_until_its_first_ground_contact(x64):
     """Ant-v4's observation (without contact forces: 27 = qpos[2:] + qvel), reward terms,
-    healthy check and reset match Gymnasium's while the body falls to the ground. From the
-    first contact on, MJX's contact solution for this model differs from MuJoCo's (1e-3 within a
-    few steps, with or without the geoms' margin and with Euler as with RK4), so Ant's parity is
-    stated only this far (docs/environments.md)."""
+    healthy check and reset match Gymnasium's, with Gymnasium's own RK4, while the body falls to
+    the ground. After that the two RK4 integrators part by 1e-7 a substep (see
+    test_mjx_rk4_is_the_textbook_rk4_of_mujocos_own_passes), which the contacts amplify, so the
+    step-for-step check through contacts is the Euler one below."""
     env = envs.make("ant")
     g = gym.make("Ant-v4").unwrapped
     g.reset(seed=3)
@@ -233,3 +235,124 @@ def test_ant_matches_gymnasium_until_its_first_ground_contact(x64):
         np.testing.assert_allclose(state.reward, reward, atol=1e-6)
         np.testing.assert_allclose(state.metrics["x_velocity"], info["x_velocity"], atol=1e-6)
         assert bool(state.done) == terminated
+
+
+def _ant_pair(seed: int, integrator: int):
+    """rlbench's Ant and Gymnasium's Ant-v4 (its model's integrator set to ``integrator`` on
+    both sides) in Gymnasium's reset state for ``seed``."""
+    from mujoco import mjx
+
+    from rlbench.envs.locomotion import ANT_V4, MjxLocomotion
+
+    env = MjxLocomotion(ANT_V4)
+    env.mj_model.opt.integrator = integrator
+    env.sys = mjx.put_model(env.mj_model)
+    g = gym.make("Ant-v4").unwrapped
+    g.model.opt.integrator = integrator
+    g.reset(seed=seed)
+    state = jax.jit(env.reset_to)(jnp.asarray(g.data.qpos), jnp.asarray(g.data.qvel))
+    return env, g, state
+
+
+def test_ant_matches_gymnasium_step_for_step_through_its_ground_contacts(x64):
+    """With one integrator on both sides (Euler: the engines' RK4s differ, next test), rlbench's
+    Ant and Gymnasium's agree to 1e-9 in observation and reward, and terminate together, for
+    20 steps of full-range random actions, its first ground contacts (steps 2 to 4) and the
+    gait's repeated ones included: contacts, friction, limits, actuators, reward terms and the
+    health check, step for step. Without MuJoCo's plane-capsule contact frames
+    (rlbench/envs/contact_frames.py) the same check fails at the first contact by 1e-1."""
+    import mujoco
+
+    for seed in (3, 4, 5):
+        env, g, state = _ant_pair(seed, int(mujoco.mjtIntegrator.mjINT_EULER))
+        step = jax.jit(env.step)
+        rng = np.random.default_rng(seed)
+        contacts = 0
+        for t in range(20):
+            action = rng.uniform(-1.0, 1.0, env.action_size)
+            obs, reward, terminated, _, _ = g.step(action)
+            contacts += g.data.ncon > 0
+            state = step(state, jnp.asarray(action))
+            np.testing.assert_allclose(state.obs, obs, atol=1e-9, err_msg=f"seed {seed} step {t}")
+            np.testing.assert_allclose(state.reward, reward, atol=1e-9)
+            assert bool(state.done) == terminated
+        assert contacts >= 3, f"seed {seed}: only {contacts} steps end in contact"
+
+
+def test_mjx_rk4_is_the_textbook_rk4_of_mujocos_own_passes(x64):
+    """The difference left between the engines, as a reproducer (docs/environments.md): one
+    RK4 step of Gymnasium's Ant model with constraints off, from a unit quaternion. RK4 assembled
+    from MuJoCo's own mj_forward and mj_integratePos equals mjx.step to 1e-15, while
+    mujoco.mj_step (4.0.1) moves the free joint's quaternion 1e-7 away from both. If this starts
+    failing on its second assertion, MuJoCo's RK4 changed and Ant's RK4 parity should be
+    checked again."""
+    import mujoco
+    from mujoco import mjx
+
+    g = gym.make("Ant-v4").unwrapped
+    g.reset(seed=3)
+    m = g.model
+    m.opt.disableflags = int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    d = mujoco.MjData(m)
+    d.qpos[:] = g.data.qpos
+    d.qpos[3:7] /= np.linalg.norm(d.qpos[3:7])
+    d.qvel[:] = g.data.qvel
+    d.ctrl[:] = np.random.default_rng(7).uniform(-1.0, 1.0, m.nu)
+    mujoco.mj_forward(m, d)
+    h, q0, v0 = m.opt.timestep, d.qpos.copy(), d.qvel.copy()
+    vels, accs = [v0], [d.qacc.copy()]
+    stage = mujoco.MjData(m)
+    stage.ctrl[:] = d.ctrl
+    for a in (0.5, 0.5, 1.0):  # the classical tableau's stages
+        stage.qpos[:] = q0
+        mujoco.mj_integratePos(m, stage.qpos, a * vels[-1], h)
+        stage.qvel[:] = v0 + h * a * accs[-1]
+        mujoco.mj_forward(m, stage)
+        vels.append(stage.qvel.copy())
+        accs.append(stage.qacc.copy())
+    weights = (1 / 6, 1 / 3, 1 / 3, 1 / 6)
+    textbook = q0.copy()
+    mujoco.mj_integratePos(m, textbook, sum(w * v for w, v in zip(weights, vels, strict=True)), h)
+    stepped = jax.jit(mjx.step)(mjx.put_model(m), mjx.put_data(m, d))
+    np.testing.assert_allclose(np.asarray(stepped.qpos), textbook, atol=1e-15)
+    mujoco.mj_step(m, d)
+    assert np.abs(d.qpos[3:7] - textbook[3:7]).max() > 1e-8
+
+
+def test_capsule_contact_frames_are_mujocos_inside_the_context_and_mjxs_outside(x64):
+    """A steep capsule on the floor (one of Ant's legs at its first contact): inside
+    contact_frames.mujoco_frames() MJX's contact frame and accelerations equal MuJoCo's; outside
+    it, MJX's own fallback frame is returned unchanged (so bodies that do not ask for MuJoCo's
+    frames compile exactly the program they did). If MJX ever adopts MuJoCo's frame, the last
+    assertion fails and the patch can go."""
+    import mujoco
+    from mujoco import mjx
+
+    from rlbench.envs.contact_frames import mujoco_frames
+
+    g = gym.make("Ant-v4").unwrapped
+    g.reset(seed=3)
+    m, d = g.model, g.data
+    rng = np.random.default_rng(7)
+    while d.ncon == 0:
+        g.step(rng.uniform(-0.3, 0.3, m.nu))
+    mujoco.mj_forward(m, d)
+    mx = mjx.put_model(m)
+
+    def forward(mujoco_like: bool):
+        def traced(mx, dx):  # a new function each time: jit's cache keys on it, not the context
+            with mujoco_frames() if mujoco_like else contextlib.nullcontext():
+                return mjx.forward(mx, dx)
+
+        return jax.jit(traced)(mx, mjx.put_data(m, d))
+
+    contact = d.contact[0]
+    axis = d.geom_xmat[contact.geom[1]].reshape(3, 3)[:, 2]
+    assert np.hypot(axis[0], axis[1]) < 0.5, "the capsule is not steep: MJX's frame would agree"
+    ours, theirs = forward(True), forward(False)
+    for dx, same in ((ours, True), (theirs, False)):
+        c = dx._impl.contact
+        i = int(np.argmin(np.where(np.asarray(c.geom)[:, 1] == contact.geom[1], c.dist, np.inf)))
+        frames_agree = np.allclose(np.asarray(c.frame[i]).ravel(), contact.frame, atol=1e-12)
+        qacc_agrees = np.allclose(np.asarray(dx.qacc), d.qacc, atol=1e-6)
+        assert frames_agree == qacc_agrees == same

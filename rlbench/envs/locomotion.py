@@ -13,6 +13,7 @@ Time limits and auto-reset are not here: see ``rlbench.envs.wrappers``. ``done``
 from __future__ import annotations
 
 import os
+from contextlib import nullcontext
 from dataclasses import dataclass, replace
 
 import jax
@@ -21,7 +22,7 @@ import mujoco
 from brax.envs.base import Env, State
 from mujoco import mjx
 
-from rlbench.envs import cpu_lapack
+from rlbench.envs import contact_frames, cpu_lapack
 
 INFO_KEYS = (
     "forward_reward",
@@ -68,6 +69,10 @@ class LocomotionSpec:
     # Ant's forward velocity is its torso body's, read from xpos as gymnasium reads it (the
     # positions of the last substep's forward pass); the planar bodies' is qpos[0]'s
     x_from_torso: bool = False
+    # give plane-capsule contacts MuJoCo's frames, not MJX's (rlbench/envs/contact_frames.py):
+    # needed where a leg can touch the floor steeply in any direction (Ant); a body in the x-z
+    # plane gets the same friction pyramid from both, and keeps MJX's collider
+    mujoco_capsule_frames: bool = False
 
 
 HOPPER_V4 = LocomotionSpec(
@@ -117,6 +122,7 @@ ANT_V4 = replace(
     healthy_inclusive=True,
     planar=False,
     x_from_torso=True,
+    mujoco_capsule_frames=True,
 )
 
 SPECS = {"hopper": HOPPER_V4, "halfcheetah": HALFCHEETAH_V4, "walker2d": WALKER2D_V4, "ant": ANT_V4}
@@ -204,7 +210,13 @@ class MjxLocomotion(Env):
             )
         data0 = state.pipeline_state
         data = data0.replace(ctrl=action.astype(data0.ctrl.dtype))
-        data = jax.lax.fori_loop(0, self.spec.frame_skip, lambda _, d: mjx.step(self.sys, d), data)
+        frames = (
+            contact_frames.mujoco_frames() if self.spec.mujoco_capsule_frames else nullcontext()
+        )
+        with frames:  # MJX picks its collision functions while this traces
+            data = jax.lax.fori_loop(
+                0, self.spec.frame_skip, lambda _, d: mjx.step(self.sys, d), data
+            )
 
         if self.spec.x_from_torso:
             x_velocity = (data.xpos[self.torso_id, 0] - data0.xpos[self.torso_id, 0]) / self.dt
