@@ -97,3 +97,47 @@ def sample(buffer: ReplayBuffer, key: jax.Array, batch_size: int) -> dict:
     rows = jax.random.randint(row_key, (batch_size,), 0, jnp.maximum(buffer.size, 1))
     envs = jax.random.randint(env_key, (batch_size,), 0, buffer.num_envs)
     return unpack(buffer.layout, buffer.storage[rows, envs])
+
+
+def n_step_indices(buffer: ReplayBuffer, key: jax.Array, batch_size: int, n: int):
+    """Where ``batch_size`` uniform n-step sequences lie: (rows [B, n], envs [B]). A sequence
+    starts at any written row with n - 1 written rows after it (oldest first, across the
+    wrap-around), so it never reads past the newest row or an unwritten one."""
+    row_key, env_key = jax.random.split(key)
+    starts = jax.random.randint(row_key, (batch_size,), 0, jnp.maximum(buffer.size - (n - 1), 1))
+    oldest = (buffer.position - buffer.size) % buffer.rows
+    rows = (oldest + starts[:, None] + jnp.arange(n)[None, :]) % buffer.rows
+    envs = jax.random.randint(env_key, (batch_size,), 0, buffer.num_envs)
+    return rows, envs
+
+
+def n_step_batch(seq: dict, gamma: float) -> dict:
+    """n consecutive transitions of one environment each -> one n-step transition each.
+
+    seq: leaves [B, n, ...] with reward, terminated and ended (terminated or truncated) [B, n].
+    The return sums gamma**k r_k while the episode lasts (through the step where it ends);
+    next_obs and terminated are those of its last step, and discount = gamma**(steps summed),
+    so the target is reward + discount (1 - terminated) V(next_obs). -> leaves [B, ...].
+    """
+    ended = seq["ended"].astype(jnp.float32)
+    n = ended.shape[1]
+    # step k counts while no earlier step of the sequence ended its episode
+    alive = jnp.cumprod(jnp.concatenate([jnp.ones_like(ended[:, :1]), 1.0 - ended[:, :-1]], 1), 1)
+    powers = gamma ** jnp.arange(n, dtype=jnp.float32)
+    steps = alive.sum(axis=1).astype(jnp.int32)  # [B], 1..n
+    last = jax.vmap(lambda x, i: x[i])
+    return {
+        "obs": seq["obs"][:, 0],
+        "action": seq["action"][:, 0],
+        "reward": jnp.sum(alive * powers * seq["reward"], axis=1),
+        "next_obs": last(seq["next_obs"], steps - 1),
+        "terminated": last(seq["terminated"], steps - 1),
+        "discount": gamma ** steps.astype(jnp.float32),
+    }
+
+
+def sample_n_step(buffer: ReplayBuffer, key: jax.Array, batch_size: int, n: int, gamma: float):
+    """Uniform sample of ``batch_size`` n-step transitions (``n_step_batch``), one gather."""
+    rows, envs = n_step_indices(buffer, key, batch_size, n)
+    seq = unpack(buffer.layout, buffer.storage[rows, envs[:, None]])
+    return n_step_batch(seq, gamma)

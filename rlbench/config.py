@@ -147,6 +147,10 @@ class SACConfig:
     buffer_size: int = 1_000_000  # replay buffer transitions per seed
     warmup_steps: int = 5_000  # uniform random actions first (the study names none; CleanRL: 5000)
     updates_per_step: int = 1  # gradient updates per vectorised step of all num_envs environments
+    # n-step returns: the critics' target sums up to n rewards (fewer where the episode ends) and
+    # bootstraps gamma**n from the n-th next state, which many parallel environments and few
+    # updates per sample favour (FastTD3, Seo et al. 2025); 1 is SAC's one-step target
+    n_step: int = 1
     block_sampling: bool = False  # draw a step's minibatches and noise at once (one gather)
     update_unroll: int = 1  # updates per iteration of the compiled update loop (scan unroll)
     actor_hidden: tuple = (256, 256)  # actor hidden widths (the study names none; SAC's usual)
@@ -168,7 +172,7 @@ class SACConfig:
     def __post_init__(self):
         _check_types(self)
         _positive(self, "total_steps", "num_envs", "learning_rate", "batch_size", "buffer_size")
-        _positive(self, "updates_per_step", "update_unroll", "init_alpha", "log_every")
+        _positive(self, "updates_per_step", "update_unroll", "init_alpha", "log_every", "n_step")
         _positive(self, "eval_every")
         _positive(self, "eval_episodes", "reward_scale")
         _unit(self, "gamma", "tau")
@@ -207,6 +211,14 @@ class SACConfig:
             "algo.buffer_size",
             f">= algo.batch_size = {self.batch_size}",
             self.buffer_size,
+        )
+        most = min(self.capacity_rows, max(1, self.warmup_steps // self.num_envs))
+        require(
+            self.n_step <= most,
+            "algo.n_step",
+            f"at most {most}: the warm-up's vectorised steps (algo.warmup_steps / algo.num_envs) "
+            "and the buffer's rows, so that n rows are written before the first update",
+            self.n_step,
         )
         _steps(self, self.log_every)
 

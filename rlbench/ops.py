@@ -118,9 +118,10 @@ def sac_critic_target(
     next_q2: jax.Array,
     next_log_prob: jax.Array,
     alpha: jax.Array,
-    gamma: float,
+    gamma: float | jax.Array,
 ) -> jax.Array:
-    """r + gamma (1 - terminated) (min(Q1', Q2') - alpha log pi(a'|s')); all [N] -> [N].
+    """r + gamma (1 - terminated) (min(Q1', Q2') - alpha log pi(a'|s')); all [N] -> [N]
+    (gamma a scalar, or [N]: an n-step transition's gamma**steps).
 
     Only termination stops the bootstrap: a transition cut off by the time limit keeps its future.
     """

@@ -395,3 +395,16 @@ def test_staggered_starts_spread_the_first_truncations_and_keep_the_resets():
     truncated = np.asarray(traj.truncated)  # [T, E]
     for e in range(plain.num_envs):
         assert np.nonzero(truncated[:, e])[0][0] == limit - start[e] - 1
+
+
+def test_sac_with_three_step_returns_learns_the_probe_task():
+    """algo.n_step=3 (n-step targets from the buffer's episode ends; tests/test_buffer.py checks
+    the transitions against a loop) trains the probe task as the one-step SAC does, and keeps
+    the one-step program's metrics and shapes."""
+    cfg = dataclasses.replace(SAC_CFG, n_step=3)
+    train = training.make_train(sac, cfg, ENV)
+    _, m = jax.jit(over_seeds(train))(seed_keys(0, 2))
+    r = np.asarray(m["return_mean"])
+    assert np.nanmean(r[:, -3:]) > np.nanmean(r[:, :2]) + 10
+    assert np.nanmean(np.asarray(m["eval_return"])[:, -1]) > 40
+    assert not np.asarray(m["diverged"]).any()

@@ -95,7 +95,17 @@ def test_driver_refuses_a_bad_plan_naming_the_step(tmp_path):
 
 @pytest.mark.parametrize(
     "plan",
-    ["sac_speed", "determinism", "studies", "speed", "small", "learning", "suite", "sac_hopper"],
+    [
+        "sac_speed",
+        "determinism",
+        "studies",
+        "speed",
+        "small",
+        "learning",
+        "suite",
+        "sac_hopper",
+        "fast_sac",
+    ],
 )
 def test_every_plan_composes(plan):
     """Each plan's runs and studies are valid command lines of rlbench.run and rlbench.study."""

@@ -43,6 +43,7 @@ GPU_PRESETS = [
     "tuned_sac_halfcheetah",
     "brax_sac_hopper",
     "brax_sac_halfcheetah",
+    *(f"fast_sac_{env}" for env in ("hopper", "halfcheetah", "walker2d", "ant")),
 ]
 
 
@@ -61,6 +62,23 @@ def test_gpu_presets_cap_the_solver_and_solver_model_undoes_it(name):
     assert (run.env.solver_iterations, run.env.ls_iterations) == (0, 0)
     run, _ = configs(["solver=capped"])
     assert (run.env.solver_iterations, run.env.ls_iterations) == (4, 8)
+
+
+@pytest.mark.parametrize("env", ["hopper", "halfcheetah", "walker2d", "ant"])
+def test_fast_sac_is_one_recipe_on_every_body(env):
+    """The four fast SAC presets differ only in their environment: 1,024 environments, 4
+    updates of 4,096 per vectorised step (an update-to-data ratio below one), 3-step returns,
+    layer-normalised critics."""
+    run, fast = configs([f"experiment=fast_sac_{env}"])
+    _, base = configs(["experiment=fast_sac_halfcheetah"])
+    assert run.env.name == env and fast == base
+    assert (fast.num_envs, fast.updates_per_step, fast.batch_size, fast.n_step) == (
+        1024,
+        4,
+        4096,
+        3,
+    )
+    assert fast.updates_per_step < fast.num_envs and fast.critic_layer_norm
 
 
 @pytest.mark.parametrize("env", ["hopper", "halfcheetah"])

@@ -25,7 +25,7 @@ from rlbench.algos.sac_learner import (
     sample_action,
     temperature_optimizer,
 )
-from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample
+from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample, sample_n_step
 from rlbench.config import SACConfig
 from rlbench.envs import TimeStep, TrainEnv
 from rlbench.training import episode_stats
@@ -45,15 +45,28 @@ class SACState:
     diverged: jax.Array  # [] bool
 
 
-def transition_row(ts: TimeStep, nxt: TimeStep, action: jax.Array, reward: jax.Array) -> dict:
-    """One vectorised step as the buffer stores it: leaves [num_envs, ...]."""
-    return {
+def transition_row(
+    ts: TimeStep, nxt: TimeStep, action: jax.Array, reward: jax.Array, n_step: int = 1
+) -> dict:
+    """One vectorised step as the buffer stores it: leaves [num_envs, ...]. n-step returns also
+    keep where an episode ended (terminated or truncated), where a sequence must stop."""
+    row = {
         "obs": ts.obs,
         "action": action,
         "reward": reward,
         "next_obs": nxt.final_obs,
         "terminated": nxt.terminated,
     }
+    if n_step > 1:
+        row["ended"] = jnp.maximum(nxt.terminated, nxt.truncated)
+    return row
+
+
+def draw(cfg: SACConfig, buffer: ReplayBuffer, key: jax.Array, batch_size: int) -> dict:
+    """A minibatch of ``batch_size`` transitions (n-step ones if cfg.n_step > 1); leaves [B, ...]."""
+    if cfg.n_step > 1:
+        return sample_n_step(buffer, key, batch_size, cfg.n_step, cfg.gamma)
+    return sample(buffer, key, batch_size)
 
 
 def shaped_reward(cfg: SACConfig, nxt: TimeStep) -> jax.Array:
@@ -74,7 +87,11 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
     critic_params = critic.init(critic_key, obs, act)
     env_state = jax.vmap(env.reset)(jax.random.split(env_key, cfg.num_envs))
     example = transition_row(
-        env_state, env_state, jnp.zeros((cfg.num_envs, env.action_size)), env_state.reward
+        env_state,
+        env_state,
+        jnp.zeros((cfg.num_envs, env.action_size)),
+        env_state.reward,
+        cfg.n_step,
     )
     log_alpha = jnp.log(jnp.float32(cfg.init_alpha))
     tx = optimizer(cfg)
@@ -103,7 +120,7 @@ def gradient_update(cfg: SACConfig, action_size: int, buffer: ReplayBuffer, carr
     carry = (learner, key) -> ((learner, key), metrics of scalars)."""
     learner, key = carry
     key, sample_key, critic_key, actor_key = jax.random.split(key, 4)
-    batch = sample(buffer, sample_key, cfg.batch_size)
+    batch = draw(cfg, buffer, sample_key, cfg.batch_size)
     learner, metrics = learn(cfg, action_size, learner, batch, critic_key, actor_key)
     return (learner, key), metrics
 
@@ -114,7 +131,7 @@ def draw_block(cfg: SACConfig, action_size: int, buffer: ReplayBuffer, key: jax.
     leaves [U, B, ...], noise [U, 2, B, A]); the same distribution as per-update draws."""
     sample_key, noise_key = jax.random.split(key)
     u, b = cfg.updates_per_step, cfg.batch_size
-    flat = sample(buffer, sample_key, u * b)
+    flat = draw(cfg, buffer, sample_key, u * b)
     batch = jax.tree.map(lambda x: x.reshape((u, b) + x.shape[1:]), flat)
     return batch, jax.random.normal(noise_key, (u, 2, b, action_size))
 
@@ -163,7 +180,8 @@ def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions):
     else:
         action = jnp.where(random_actions, uniform(), policy())
     nxt = jax.vmap(env.step)(ts, action)
-    buffer = insert(state.buffer, transition_row(ts, nxt, action, shaped_reward(cfg, nxt)))
+    row = transition_row(ts, nxt, action, shaped_reward(cfg, nxt), cfg.n_step)
+    buffer = insert(state.buffer, row)
     state = state.replace(
         buffer=buffer, env_state=nxt, key=key, env_steps=state.env_steps + cfg.num_envs
     )

@@ -80,7 +80,8 @@ def sample_action(actor, params, obs: jax.Array, source) -> tuple[jax.Array, jax
 
 def critic_loss(cfg, action_size, critic_params, learner: SACLearner, batch: dict, source) -> tuple:
     """Both critics' squared TD error against the soft target (target critics, the actor's next
-    action and its entropy bonus); batch leaves [B, ...]. -> (loss [], mean Q [])."""
+    action and its entropy bonus); batch leaves [B, ...], with a per-transition ``discount``
+    [B] for n-step returns (else gamma). -> (loss [], mean Q [])."""
     actor, critic = networks(cfg, action_size)
     next_action, next_log_prob = sample_action(
         actor, learner.actor_params, batch["next_obs"], source
@@ -93,7 +94,7 @@ def critic_loss(cfg, action_size, critic_params, learner: SACLearner, batch: dic
         next_q[1],
         next_log_prob,
         jnp.exp(learner.log_alpha),
-        cfg.gamma,
+        batch.get("discount", cfg.gamma),
     )
     q = critic.apply(critic_params, batch["obs"], batch["action"])
     loss = jnp.sum(jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)), axis=-1))
