@@ -43,7 +43,7 @@ def measure(label: str, devices: int, seeds: int, iterations: int, repeats: int)
     env = envs.from_config(run_cfg.env)
     mod = module_for(run_cfg.algo)
     placement = SeedSharding.create(devices, seeds)
-    start = cfg.warmup_iterations if run_cfg.algo == "sac" else 0
+    start = mod.first_learning_iteration(cfg)
     init = placement.jit(over_seeds(lambda k: mod.init(cfg, env, k)))
     keys = placement.put(seed_keys(0, seeds))
     chunk = placement.jit(

@@ -108,7 +108,7 @@ def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
     run_cfg, algo_cfg = compose([*PRESETS[label], *extra, f"seeds={seeds}", NO_EVAL])
     env = envs.from_config(run_cfg.env)
     mod = module_for(run_cfg.algo)
-    start = algo_cfg.warmup_iterations if run_cfg.algo == "sac" else 0
+    start = mod.first_learning_iteration(algo_cfg)
     init = jax.jit(over_seeds(lambda k: mod.init(algo_cfg, env, k)))
     keys = seed_keys(run_cfg.seed, seeds)
     shape = jax.eval_shape(init, keys)

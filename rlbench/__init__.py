@@ -6,6 +6,15 @@ import sys as _sys
 __version__ = "0.1.0"
 
 
+def register(name: str, config: type, module: str, **options):
+    """Add an algorithm to rlbench's registry from a package of one's own (``algo=NAME`` then
+    trains, checks, films and reports it): ``rlbench.config.register``, whose docstring and
+    docs/extending.md say what ``module`` must provide."""
+    from rlbench.config import register as _register
+
+    return _register(name, config, module, **options)
+
+
 def _configs_from_a_source_checkout() -> None:
     """Make ``rlbench.configs`` importable when rlbench runs from a source checkout on PYTHONPATH,
     uninstalled (as on a GPU host): the configuration files are the top-level ``configs/`` folder,

@@ -65,12 +65,14 @@ def register() -> None:
     from hydra.core.config_store import ConfigStore
 
     cs = ConfigStore.instance()
-    for name, cls in (("ppo", C.PPOConfig), ("sac", C.SACConfig)):  # ppo_base: a YAML on ppo
+    for spec in C.algorithms().values():
+        if spec.schema is not None:  # composes from another's schema with a YAML of its own
+            continue
         extra = [
-            ("name", str, dataclasses.field(default=name)),
+            ("name", str, dataclasses.field(default=spec.name)),
             ("total_steps", Any, dataclasses.field(default="${total_steps}")),
         ]
-        cs.store(group="algo", name=name, node=schema_of(cls, name, extra))
+        cs.store(group="algo", name=spec.name, node=schema_of(spec.config, spec.name, extra))
     cs.store(group="env", name="schema", node=schema_of(C.EnvConfig, "env"))
     run_extra = [
         ("total_steps", int, dataclasses.field(default=C.PPOConfig.total_steps)),
@@ -123,6 +125,22 @@ def _options(cls, prefix: str, skip=()) -> list[str]:
     return lines
 
 
+def _algorithm_options() -> list[str]:
+    """One section per config record of the registry, naming the algorithms that use it."""
+    by_config: dict[type, list] = {}
+    for spec in C.algorithms().values():
+        by_config.setdefault(spec.config, []).append(spec)
+    lines = []
+    for cls, specs in by_config.items():
+        names = ", ".join(
+            f"algo={s.name}" + (": " + ", ".join(f"{k}={v}" for k, v in s.fixed) if s.fixed else "")
+            for s in specs
+        )
+        title = " ".join((cls.__doc__ or cls.__name__).split()).split(". ")[0].rstrip(".")
+        lines += [f"{title} ({names}):", *_options(cls, "algo."), ""]
+    return lines
+
+
 def help_text() -> str:
     from rlbench.envs import ENV_NAMES
 
@@ -133,9 +151,9 @@ def help_text() -> str:
         "python -m rlbench.run -m algo=ppo,sac env=hopper,halfcheetah     (a sweep)",
         "",
         "Groups:",
-        f"  algo        {' | '.join(C.ALGOS)}",
+        f"  algo        {' | '.join(C.algo_names())}",
         f"  env         {' | '.join(ENV_NAMES)}",
-        "  experiment  paper_<algo>_<env> | tuned_<algo>_<env> | brax_sac_<env> | zoo_ppo_halfcheetah | quick",
+        "  experiment  paper_<algo>_<env> | tuned_<algo>_<env> | fast_sac_<env> | brax_sac_<env> | zoo_ppo_halfcheetah | quick",
         "",
         "Run options:",
         *_options(C.RunConfig, "", skip=("algo",)),
@@ -144,12 +162,7 @@ def help_text() -> str:
         "Environment options (env.*):",
         *_options(C.EnvConfig, "env."),
         "",
-        "PPO options (algo=ppo, algo=ppo_base: variant=base, num_minibatches=1):",
-        *_options(C.PPOConfig, "algo."),
-        "",
-        "SAC options (algo=sac):",
-        *_options(C.SACConfig, "algo."),
-        "",
+        *_algorithm_options(),
         "This configuration:",
         "",
         "$CONFIG",
@@ -242,10 +255,15 @@ def one_line(e: BaseException) -> str:
 
 def _allowed(schema: str) -> str:
     """ "; allowed: [...]" for the schema hydra names (the dataclass made by ``schema_of``)."""
-    cls = {"ppo": C.PPOConfig, "sac": C.SACConfig, "env": C.EnvConfig, "run": C.RunConfig}
+    cls = {"env": C.EnvConfig, "run": C.RunConfig}
+    where = {}
+    for spec in C.algorithms().values():
+        own = spec.schema or spec.name
+        cls.setdefault(own, spec.config)
+        where[own] = (where[own] + "|" if own in where else " of algo=") + spec.name
     if schema not in cls:
         return " (see --help)"
-    where = {"ppo": " of algo=ppo|ppo_base", "sac": " of algo=sac"}.get(schema, "")
+    where = where.get(schema, "")
     names = [f.name for f in dataclasses.fields(cls[schema]) if f.name not in ("algo", "env")]
     if schema == "run":
         names += ["total_steps", "resume", "algo.*", "env.*"]

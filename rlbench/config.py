@@ -247,13 +247,23 @@ class SACConfig:
 
 @dataclass(frozen=True)
 class Algorithm:
-    """One entry of the table of algorithms: its command-line name, its config record, the module
-    that implements it (imported when first used), and the values its name fixes."""
+    """One entry of the registry of algorithms: its command-line name, its config record (a
+    frozen dataclass with ``total_steps``, validated in ``__post_init__``), the module that
+    implements it (imported when first used; the protocol is in ``rlbench.training``), and:
+
+    fixed: (field, value) pairs its name implies (ppo_base: PPO's config with variant=base);
+    schema: the name of another algorithm whose command-line schema it composes from, with a
+      YAML of its own in a config group (ppo_base), or None for a schema of its own config;
+    label: how reports name it; sizes: the options that size its memory, named when a run does
+      not fit the device."""
 
     name: str
     config: type
     module: str
-    fixed: tuple = ()  # (field, value) pairs the name implies, e.g. PPO's variant
+    fixed: tuple = ()
+    schema: str | None = None
+    label: str = ""
+    sizes: tuple = ("num_envs",)
 
     def load(self):
         import importlib
@@ -261,12 +271,87 @@ class Algorithm:
         return importlib.import_module(self.module)
 
 
-ALGORITHMS = {
-    "ppo": Algorithm("ppo", PPOConfig, "rlbench.algos.ppo", (("variant", "gae"),)),
-    "ppo_base": Algorithm("ppo_base", PPOConfig, "rlbench.algos.ppo", (("variant", "base"),)),
-    "sac": Algorithm("sac", SACConfig, "rlbench.algos.sac"),
-}
-ALGOS = tuple(ALGORITHMS)
+ALGORITHMS: dict[str, Algorithm] = {}  # the live registry: register() adds, algorithms() reads
+PLUGIN_GROUP = "rlbench.algorithms"  # entry points a package declares to register its own
+PLUGIN_ENV = "RLBENCH_ALGORITHMS"  # comma-separated modules to import for their registrations
+_plugins_loaded = False
+
+
+def register(
+    name: str,
+    config: type,
+    module: str,
+    *,
+    fixed: tuple = (),
+    schema: str | None = None,
+    label: str = "",
+    sizes: tuple = ("num_envs",),
+) -> Algorithm:
+    """Add an algorithm to the registry (``rlbench.register``): ``algo=NAME`` then trains it with
+    ``python -m rlbench.run``, and studies, evaluation, reports and memory checks find it here.
+    Registering the same entry again is a no-op; another entry under a taken name is refused."""
+    import dataclasses as _dc
+
+    if not (isinstance(name, str) and name.isidentifier()):
+        raise ConfigError(
+            f"register: name must be an identifier (letters, digits, _); got {name!r}"
+        )
+    if not (_dc.is_dataclass(config) and isinstance(config, type)):
+        raise ConfigError(f"register({name!r}): config must be a dataclass type; got {config!r}")
+    if "total_steps" not in {f.name for f in _dc.fields(config)}:
+        raise ConfigError(f"register({name!r}): {config.__name__} needs a total_steps field")
+    entry = Algorithm(name, config, module, tuple(fixed), schema, label or name, tuple(sizes))
+    if name in ALGORITHMS and ALGORITHMS[name] != entry:
+        raise ConfigError(
+            f"register: algo={name} is already registered (by {ALGORITHMS[name].module})"
+        )
+    ALGORITHMS[name] = entry
+    return entry
+
+
+def load_plugins() -> None:
+    """Import, once, what registers algorithms from outside rlbench: the modules named in
+    RLBENCH_ALGORITHMS (child processes inherit it) and the entry points of group
+    rlbench.algorithms (an entry point may name a module or a function to call)."""
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True
+    import importlib
+    import importlib.metadata
+    import os
+
+    for point in importlib.metadata.entry_points(group=PLUGIN_GROUP):
+        loaded = point.load()
+        if callable(loaded):
+            loaded()
+    for name in filter(None, (m.strip() for m in os.environ.get(PLUGIN_ENV, "").split(","))):
+        try:
+            importlib.import_module(name)
+        except ImportError as e:
+            raise ConfigError(f"{PLUGIN_ENV}: cannot import {name!r} ({e})") from None
+
+
+def algorithms() -> dict[str, Algorithm]:
+    """The registry, with every plugin's algorithms loaded."""
+    load_plugins()
+    return ALGORITHMS
+
+
+def algo_names() -> tuple[str, ...]:
+    return tuple(algorithms())
+
+
+register("ppo", PPOConfig, "rlbench.algos.ppo", fixed=(("variant", "gae"),), label="PPO (GAE)")
+register(
+    "ppo_base",
+    PPOConfig,
+    "rlbench.algos.ppo",
+    fixed=(("variant", "base"),),
+    schema="ppo",
+    label="base PPO",
+)
+register("sac", SACConfig, "rlbench.algos.sac", label="SAC", sizes=("num_envs", "buffer_size"))
 
 
 @dataclass(frozen=True)
@@ -286,7 +371,7 @@ class RunConfig:
     env: EnvConfig = field(default_factory=EnvConfig)
 
     def __post_init__(self):
-        _one_of(self, "algo", ALGOS)
+        _one_of(self, "algo", algo_names())
         _check_types(self)
         _positive(self, "seeds")
         _at_least_zero(self, "chunk_iterations", "checkpoint_every")
@@ -311,7 +396,7 @@ def build_configs(d: dict) -> tuple[RunConfig, PPOConfig | SACConfig]:
     d = dict(d)
     algo = dict(d.pop("algo", None) or {})
     name = algo.pop("name", None)
-    require(name in ALGORITHMS, "algo", f"one of {list(ALGOS)}", name)
+    require(name in algorithms(), "algo", f"one of {list(algo_names())}", name)
     spec = ALGORITHMS[name]
     _known(algo, spec.config, f"algo.{{}} is not an option of algo={name}")
     for key, want in spec.fixed:

@@ -18,7 +18,7 @@ import sys
 import time
 
 from rlbench import checkpoint, results
-from rlbench.config import ALGORITHMS, ConfigError, config_dict
+from rlbench.config import ALGORITHMS, ConfigError, algorithms, config_dict
 from rlbench.console import wait_for
 from rlbench.sinks import Sinks
 
@@ -122,7 +122,7 @@ def check_memory(run_cfg, algo, algo_cfg, env, num_devices: int) -> None:
     per_seed = algo.memory_bytes(algo_cfg, env)
     per_device = run_cfg.seeds // num_devices
     if per_seed * per_device > 0.9 * have:
-        sizes = "algo.num_envs, algo.buffer_size" if run_cfg.algo == "sac" else "algo.num_envs"
+        sizes = ", ".join(f"algo.{k}" for k in ALGORITHMS[run_cfg.algo].sizes)
         raise ConfigError(
             f"seeds={run_cfg.seeds} needs about {per_seed * per_device / 2**30:,.1f} GiB per "
             f"device ({per_seed / 2**20:,.1f} MiB per seed, {per_device} seeds on each of "
@@ -151,7 +151,7 @@ def prepare(run_cfg, algo_cfg) -> Prepared:
         placement = SeedSharding.create(run_cfg.devices, run_cfg.seeds)
     except ValueError as e:
         raise ConfigError(str(e)) from None
-    algo = ALGORITHMS[run_cfg.algo].load()
+    algo = algorithms()[run_cfg.algo].load()
     env = envs.from_config(run_cfg.env)
     check_memory(run_cfg, algo, algo_cfg, env, placement.num_devices)
     return Prepared(placement, algo, env)

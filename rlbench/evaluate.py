@@ -50,7 +50,7 @@ def load_run(run_dir: str) -> LoadedRun:
     import jax
 
     from rlbench import checkpoint, envs, results
-    from rlbench.config import ALGORITHMS, ConfigError, build_configs
+    from rlbench.config import ConfigError, algorithms, build_configs
     from rlbench.parallel import over_seeds, seed_keys
 
     try:
@@ -58,7 +58,7 @@ def load_run(run_dir: str) -> LoadedRun:
     except ConfigError as e:
         raise results.RunFileError(f"{os.path.join(run_dir, 'config.yaml')}: {e}") from None
     env = envs.from_config(run_cfg.env)
-    algo = ALGORITHMS[run_cfg.algo].load()
+    algo = algorithms()[run_cfg.algo].load()
     # Only the state's structure, shapes and dtypes are needed to read the file into: trace the
     # initialisation, do not compile and run it.
     like = jax.eval_shape(

@@ -320,3 +320,8 @@ def memory_bytes(cfg: PPOConfig, env: TrainEnv) -> int:
     state = jax.eval_shape(partial(init, cfg, env), jax.random.PRNGKey(0))
     per_step = 2 * env.observation_size + env.action_size + 7
     return training.tree_bytes(state) + 3 * cfg.batch_size * per_step * 4
+
+
+def first_learning_iteration(cfg: PPOConfig) -> int:
+    """The first logged iteration that learns: PPO learns from its first rollout."""
+    return 0

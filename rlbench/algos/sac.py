@@ -263,3 +263,8 @@ def memory_bytes(cfg: SACConfig, env: TrainEnv) -> int:
     state = jax.eval_shape(partial(init, cfg, env), jax.random.PRNGKey(0))
     widths = max((*cfg.actor_hidden, *cfg.critic_hidden))
     return training.tree_bytes(state) + 8 * cfg.batch_size * widths * 4
+
+
+def first_learning_iteration(cfg: SACConfig) -> int:
+    """The first logged iteration that learns: the one after the warm-up's random actions."""
+    return cfg.warmup_iterations

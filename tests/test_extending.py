@@ -1,0 +1,102 @@
+"""An algorithm from outside rlbench: examples/rlbench_td3 registers TD3 with rlbench.register,
+and rlbench's own commands train, evaluate, report and describe it with no change to rlbench."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from rlbench.config import ALGORITHMS, ConfigError, register
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [os.path.join(ROOT, "examples"), ROOT, env.get("PYTHONPATH", "")]
+    )
+    env["RLBENCH_ALGORITHMS"] = "rlbench_td3"
+    env["JAX_PLATFORMS"] = "cpu"
+    return env
+
+
+def _run(args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", *args], cwd=cwd, env=_env(), capture_output=True, text=True
+    )
+
+
+def test_td3_registered_from_outside_trains_evaluates_and_reports(tmp_path):
+    """algo=td3 composes from its own record (CLI schema, --help), trains the probe task to a
+    learned policy through rlbench.run, and rlbench.evaluate and rlbench.report read its run."""
+    run_dir = tmp_path / "td3"
+    out = _run(
+        [
+            "rlbench.run",
+            "algo=td3",
+            "env=pointmass",
+            "seeds=2",
+            "total_steps=6000",
+            "algo.warmup_steps=1000",
+            "algo.num_envs=2",
+            "algo.batch_size=64",
+            "algo.actor_hidden=[32,32]",
+            "algo.critic_hidden=[32,32]",
+            "algo.learning_rate=1e-3",
+            "algo.eval_every=2",
+            f"hydra.run.dir={run_dir}",
+        ],
+        tmp_path,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["algo"] == "td3" and min(summary["final_return_per_seed"]) > 40  # of 50
+    evaluated = _run(["rlbench.evaluate", str(run_dir), "--episodes", "4"], tmp_path)
+    assert evaluated.returncode == 0 and "seed 1: MJX return" in evaluated.stdout
+    report = _run(["rlbench.report", str(run_dir), "--out", str(tmp_path / "r")], tmp_path)
+    assert report.returncode == 0, report.stderr[-2000:]
+    assert "| td3 | pointmass |" in (tmp_path / "r" / "report.md").read_text()
+    helped = _run(["rlbench.run", "--help"], tmp_path)
+    assert "ppo | ppo_base | sac | td3" in helped.stdout
+    assert "TD3 with target policy smoothing and delayed actor updates (algo=td3)" in helped.stdout
+    bad = _run(["rlbench.run", "algo=td3", "algo.policy_delay=0"], tmp_path)
+    assert bad.returncode != 0 and "algo.policy_delay" in bad.stderr.strip().splitlines()[-1]
+
+
+def test_register_refuses_a_taken_name_a_bad_name_and_a_config_without_total_steps():
+    from dataclasses import dataclass
+
+    @dataclass(frozen=True)
+    class NoSteps:
+        lr: float = 1.0
+
+    @dataclass(frozen=True)
+    class Mine:
+        total_steps: int = 1000
+
+    with pytest.raises(ConfigError, match="already registered"):
+        register("sac", Mine, "somewhere")
+    with pytest.raises(ConfigError, match="identifier"):
+        register("my-algo", NoSteps, "somewhere")
+    with pytest.raises(ConfigError, match="total_steps"):
+        register("mine", NoSteps, "somewhere")
+    assert "mine" not in ALGORITHMS
+    same = ALGORITHMS["sac"]
+    assert register("sac", same.config, same.module, label=same.label, sizes=same.sizes) == same
+
+
+def test_a_plugin_that_does_not_import_is_refused_in_one_line(tmp_path):
+    env = _env()
+    env["RLBENCH_ALGORITHMS"] = "no_such_package_anywhere"
+    out = subprocess.run(
+        [sys.executable, "-m", "rlbench.run", "algo=sac"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    last = out.stderr.strip().splitlines()[-1]
+    assert out.returncode != 0 and "RLBENCH_ALGORITHMS" in last and "no_such_package" in last
