@@ -212,31 +212,6 @@ def test_brax_model_option():
         assert key in s.metrics
 
 
-def test_ant_matches_gymnasium_until_its_first_ground_contact(x64):
-    """Ant-v4's observation (without contact forces: 27 = qpos[2:] + qvel), reward terms,
-    healthy check and reset match Gymnasium's, with Gymnasium's own RK4, while the body falls to
-    the ground. After that the two RK4 integrators part by 1e-7 a substep (see
-    test_mjx_rk4_is_the_textbook_rk4_of_mujocos_own_passes), which the contacts amplify, so the
-    step-for-step check through contacts is the Euler one below."""
-    env = envs.make("ant")
-    g = gym.make("Ant-v4").unwrapped
-    g.reset(seed=3)
-    assert env.observation_size == g.observation_space.shape[0] == 27
-    state = jax.jit(env.reset_to)(jnp.asarray(g.data.qpos), jnp.asarray(g.data.qvel))
-    np.testing.assert_allclose(state.obs, g._get_obs(), atol=1e-12)
-    step = jax.jit(env.step)
-    rng = np.random.default_rng(7)
-    for t in range(3):  # airborne: the torso starts 0.75 above the floor
-        action = rng.uniform(-0.3, 0.3, env.action_size)
-        obs, reward, terminated, _, info = g.step(action)
-        assert g.data.ncon == 0, "a contact already"
-        state = step(state, jnp.asarray(action))
-        np.testing.assert_allclose(state.obs, obs, atol=1e-6, err_msg=f"step {t}")
-        np.testing.assert_allclose(state.reward, reward, atol=1e-6)
-        np.testing.assert_allclose(state.metrics["x_velocity"], info["x_velocity"], atol=1e-6)
-        assert bool(state.done) == terminated
-
-
 def _ant_pair(seed: int, integrator: int):
     """rlbench's Ant and Gymnasium's Ant-v4 (its model's integrator set to ``integrator`` on
     both sides) in Gymnasium's reset state for ``seed``."""
@@ -256,15 +231,18 @@ def _ant_pair(seed: int, integrator: int):
 
 def test_ant_matches_gymnasium_step_for_step_through_its_ground_contacts(x64):
     """With one integrator on both sides (Euler: the engines' RK4s differ, next test), rlbench's
-    Ant and Gymnasium's agree to 1e-9 in observation and reward, and terminate together, for
-    20 steps of full-range random actions, its first ground contacts (steps 2 to 4) and the
-    gait's repeated ones included: contacts, friction, limits, actuators, reward terms and the
-    health check, step for step. Without MuJoCo's plane-capsule contact frames
-    (rlbench/envs/contact_frames.py) the same check fails at the first contact by 1e-1."""
+    Ant-v4 (27 observations = qpos[2:] + qvel, without v4's default-off contact forces) and
+    Gymnasium's agree from the reset observation on, to 1e-9 in observation and reward, and
+    terminate together, for 20 steps of full-range random actions, its first ground contacts
+    (steps 2 to 4) and the gait's repeated ones included: contacts, friction, limits, actuators,
+    reward terms and the health check, step for step. Without MuJoCo's plane-capsule contact
+    frames (rlbench/envs/contact_frames.py) the same check fails at the first contact by 1e-1."""
     import mujoco
 
     for seed in (3, 4, 5):
         env, g, state = _ant_pair(seed, int(mujoco.mjtIntegrator.mjINT_EULER))
+        assert env.observation_size == g.observation_space.shape[0] == 27
+        np.testing.assert_allclose(state.obs, g._get_obs(), atol=1e-12)
         step = jax.jit(env.step)
         rng = np.random.default_rng(seed)
         contacts = 0

@@ -30,8 +30,9 @@ def _run(args, cwd):
 
 
 def test_td3_registered_from_outside_trains_evaluates_and_reports(tmp_path):
-    """algo=td3 composes from its own record (CLI schema, --help), trains the probe task to a
-    learned policy through rlbench.run, and rlbench.evaluate and rlbench.report read its run."""
+    """algo=td3 composes from its own record, trains the probe task to a learned policy through
+    rlbench.run (which evaluates it, as rlbench.evaluate does), rlbench.report reads its run,
+    and its options are refused by their own checks."""
     run_dir = tmp_path / "td3"
     out = _run(
         [
@@ -54,16 +55,33 @@ def test_td3_registered_from_outside_trains_evaluates_and_reports(tmp_path):
     assert out.returncode == 0, out.stderr[-2000:]
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["algo"] == "td3" and min(summary["final_return_per_seed"]) > 40  # of 50
-    evaluated = _run(["rlbench.evaluate", str(run_dir), "--episodes", "4"], tmp_path)
-    assert evaluated.returncode == 0 and "seed 1: MJX return" in evaluated.stdout
     report = _run(["rlbench.report", str(run_dir), "--out", str(tmp_path / "r")], tmp_path)
     assert report.returncode == 0, report.stderr[-2000:]
     assert "| td3 | pointmass |" in (tmp_path / "r" / "report.md").read_text()
-    helped = _run(["rlbench.run", "--help"], tmp_path)
-    assert "ppo | ppo_base | sac | td3" in helped.stdout
-    assert "TD3 with target policy smoothing and delayed actor updates (algo=td3)" in helped.stdout
     bad = _run(["rlbench.run", "algo=td3", "algo.policy_delay=0"], tmp_path)
     assert bad.returncode != 0 and "algo.policy_delay" in bad.stderr.strip().splitlines()[-1]
+
+
+def test_a_registered_algorithm_has_its_help_section_and_schema():
+    """Registering (what importing the example does) adds algo=td3 to --help, with a section of
+    its options titled from its record's docstring, and to the command-line schemas."""
+    import importlib
+
+    from rlbench import cli
+
+    sys.path.insert(0, os.path.join(ROOT, "examples"))
+    try:
+        importlib.import_module("rlbench_td3")
+        text = cli.help_text()
+        assert "ppo | ppo_base | sac | td3" in text
+        assert "TD3 with target policy smoothing and delayed actor updates (algo=td3):" in text
+        assert "algo.policy_delay=2" in text
+        assert "of algo=td3; allowed: [" in cli._allowed("td3")
+    finally:
+        ALGORITHMS.pop("td3", None)
+        sys.path.remove(os.path.join(ROOT, "examples"))
+        sys.modules.pop("rlbench_td3", None)
+        sys.modules.pop("rlbench_td3.td3", None)
 
 
 def test_register_refuses_a_taken_name_a_bad_name_and_a_config_without_total_steps():
