@@ -132,8 +132,36 @@ class PPOConfig:
         return self.batch_size
 
 
+class OffPolicySchedule:
+    """The iteration arithmetic of a replay-buffer learner's record, for a record with
+    ``total_steps``, ``num_envs``, ``log_every`` (environment steps per seed per logged
+    iteration), ``warmup_steps`` and ``buffer_size`` fields (SAC's; TD3's in examples/)."""
+
+    @property
+    def env_steps_per_iter_per_env(self) -> int:
+        """Vectorised environment steps per logged iteration."""
+        return self.log_every // self.num_envs
+
+    @property
+    def warmup_iterations(self) -> int:
+        return self.warmup_steps // self.log_every
+
+    @property
+    def num_iterations(self) -> int:
+        return self.total_steps // self.log_every
+
+    @property
+    def steps_per_iteration(self) -> int:
+        return self.log_every
+
+    @property
+    def capacity_rows(self) -> int:
+        """Buffer rows: each row holds one transition of every environment of a seed."""
+        return max(1, -(-self.buffer_size // self.num_envs))
+
+
 @dataclass(frozen=True)
-class SACConfig:
+class SACConfig(OffPolicySchedule):
     """SAC with twin critics, Polyak-averaged targets and automatic temperature."""
 
     PREFIX = "algo."
@@ -221,28 +249,6 @@ class SACConfig:
             self.n_step,
         )
         _steps(self, self.log_every)
-
-    @property
-    def env_steps_per_iter_per_env(self) -> int:
-        """Vectorised environment steps per logged iteration."""
-        return self.log_every // self.num_envs
-
-    @property
-    def warmup_iterations(self) -> int:
-        return self.warmup_steps // self.log_every
-
-    @property
-    def num_iterations(self) -> int:
-        return self.total_steps // self.log_every
-
-    @property
-    def steps_per_iteration(self) -> int:
-        return self.log_every
-
-    @property
-    def capacity_rows(self) -> int:
-        """Buffer rows: each row holds one transition of every environment of a seed."""
-        return max(1, -(-self.buffer_size // self.num_envs))
 
 
 @dataclass(frozen=True)

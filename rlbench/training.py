@@ -48,6 +48,26 @@ def episode_stats(done: jax.Array, done_return: jax.Array, done_length: jax.Arra
     }
 
 
+def close_iteration(state, done, done_return, done_length, finite, learn_metrics: dict):
+    """The end of an off-policy logged iteration: count the episodes that ended (inputs [T, B],
+    as ``episode_stats``), mark the seed diverged where ``finite`` ([] bool) is false, and gather
+    the iteration's metrics (the learner's ``learn_metrics`` among them). ``state`` has
+    ``env_steps``, ``episodes`` and ``diverged``. -> (state, metrics of scalars)."""
+    ep = episode_stats(done, done_return, done_length)
+    state = state.replace(
+        episodes=state.episodes + ep["episodes_in_iter"].astype(jnp.int32),
+        diverged=state.diverged | ~finite,
+    )
+    metrics = {
+        "env_steps": state.env_steps,
+        "episodes": state.episodes,
+        **ep,
+        **learn_metrics,
+        "diverged": state.diverged,
+    }
+    return state, metrics
+
+
 def run_episodes(
     env: TrainEnv,
     act: Callable[[jax.Array], jax.Array],

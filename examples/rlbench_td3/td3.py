@@ -19,13 +19,14 @@ from flax import struct
 from rlbench import training
 from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample
 from rlbench.checks import require
+from rlbench.config import OffPolicySchedule
 from rlbench.envs import TimeStep, TrainEnv
 from rlbench.networks import MLP, TwinQ
 from rlbench.ops import soft_update
 
 
 @dataclass(frozen=True)
-class TD3Config:
+class TD3Config(OffPolicySchedule):
     """TD3 with target policy smoothing and delayed actor updates."""
 
     PREFIX = "algo."
@@ -93,18 +94,6 @@ class TD3Config:
             self.buffer_size,
         )
 
-    @property
-    def num_iterations(self) -> int:
-        return self.total_steps // self.log_every
-
-    @property
-    def steps_per_iteration(self) -> int:
-        return self.log_every
-
-    @property
-    def warmup_iterations(self) -> int:
-        return self.warmup_steps // self.log_every
-
 
 @struct.dataclass
 class TD3State:
@@ -143,7 +132,6 @@ def init(cfg: TD3Config, env: TrainEnv, key: jax.Array) -> TD3State:
     env_state = jax.vmap(env.reset)(jax.random.split(env_key, cfg.num_envs))
     example = _row(env_state, env_state, jnp.zeros((cfg.num_envs, env.action_size)))
     tx = optax.adam(cfg.learning_rate)
-    rows = max(1, -(-cfg.buffer_size // cfg.num_envs))
     zero = jnp.zeros((), jnp.int32)
     return TD3State(
         actor_params=actor_params,
@@ -152,7 +140,7 @@ def init(cfg: TD3Config, env: TrainEnv, key: jax.Array) -> TD3State:
         target_critic_params=critic_params,
         actor_opt=tx.init(actor_params),
         critic_opt=tx.init(critic_params),
-        buffer=init_buffer(rows, example),
+        buffer=init_buffer(cfg.capacity_rows, example),
         env_state=env_state,
         key=key,
         updates=zero,
@@ -274,22 +262,10 @@ def update(cfg: TD3Config, env: TrainEnv, state: TD3State, iteration) -> tuple[T
         return state.replace(**kept), (ended, m)
 
     state, ((done, ret, length), m) = jax.lax.scan(
-        vec_step, state, None, length=cfg.log_every // cfg.num_envs
+        vec_step, state, None, length=cfg.env_steps_per_iter_per_env
     )
-    ep = training.episode_stats(done, ret, length)
     finite = training.all_finite((state.actor_params, state.critic_params))
-    state = state.replace(
-        episodes=state.episodes + ep["episodes_in_iter"].astype(jnp.int32),
-        diverged=state.diverged | ~finite,
-    )
-    metrics = {
-        "env_steps": state.env_steps,
-        "episodes": state.episodes,
-        **ep,
-        **jax.tree.map(jnp.mean, m),
-        "diverged": state.diverged,
-    }
-    return state, metrics
+    return training.close_iteration(state, done, ret, length, finite, jax.tree.map(jnp.mean, m))
 
 
 def policy_of(state: TD3State) -> dict:

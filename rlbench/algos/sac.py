@@ -28,7 +28,6 @@ from rlbench.algos.sac_learner import (
 from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample, sample_n_step
 from rlbench.config import SACConfig
 from rlbench.envs import TimeStep, TrainEnv
-from rlbench.training import episode_stats
 
 
 @struct.dataclass
@@ -227,22 +226,10 @@ def update(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> tuple[S
     # an array even for a Python int (then ~ is a logical not, never -1 or -2)
     learning = jnp.asarray(iteration) >= cfg.warmup_iterations
     state, done, ret, length, learn_m = _iteration(cfg, env, learning, state)
-    ep = episode_stats(done, ret, length)
     learner = state.learner
     finite = training.all_finite((learner.actor_params, learner.critic_params, learner.log_alpha))
-    state = state.replace(
-        episodes=state.episodes + ep["episodes_in_iter"].astype(jnp.int32),
-        diverged=state.diverged | ~finite,
-    )
-    metrics = {
-        "env_steps": state.env_steps,
-        "episodes": state.episodes,
-        **ep,
-        **learn_m,
-        "buffer_size": state.buffer.size * cfg.num_envs,
-        "diverged": state.diverged,
-    }
-    return state, metrics
+    learn_m = {**learn_m, "buffer_size": state.buffer.size * cfg.num_envs}
+    return training.close_iteration(state, done, ret, length, finite, learn_m)
 
 
 def policy_of(state: SACState) -> dict:

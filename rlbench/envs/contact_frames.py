@@ -33,21 +33,20 @@ _MIN_NORM = 1e-15  # MuJoCo's mjMINVAL: below it the capsule stands on the plane
 _installed = False
 
 
-def capsule_frame(normal: jax.Array, axis: jax.Array) -> jax.Array:
+def capsule_frame(normal: jax.Array, axis: jax.Array) -> tuple[jax.Array, jax.Array]:
     """MuJoCo's frame of a plane-capsule contact.
 
     Args:
       normal: [3] the plane's unit normal; axis: [3] the capsule's unit axis.
     Returns:
-      [3, 3] rows: the normal, the axis projected on the plane (normalised), their cross
-      product. A capsule standing exactly on the normal has no projection; then [3, 3] is
-      zero and the caller keeps MJX's frame.
+      (frame [3, 3], defined []): rows the normal, the axis projected on the plane
+      (normalised), their cross product; ``defined`` is false for a capsule standing exactly
+      on the normal (no projection), where the caller keeps MJX's frame.
     """
     proj = axis - normal * jnp.dot(normal, axis)
     norm = jnp.linalg.norm(proj)
     t1 = proj / jnp.maximum(norm, _MIN_NORM)
-    frame = jnp.stack([normal, t1, jnp.cross(normal, t1)])
-    return jnp.where(norm >= _MIN_NORM, frame, jnp.zeros_like(frame))
+    return jnp.stack([normal, t1, jnp.cross(normal, t1)]), norm >= _MIN_NORM
 
 
 def _install() -> None:
@@ -79,9 +78,10 @@ def _install() -> None:
             return dist, pos, frame
         normal = d.geom_xmat[geom[:, 0]][:, :, 2]
         axis = d.geom_xmat[geom[:, 1]][:, :, 2]
-        ours = jnp.repeat(jax.vmap(capsule_frame)(normal, axis), mjx_collider.ncon, axis=0)
-        degenerate = jnp.all(ours == 0, axis=(1, 2), keepdims=True)
-        return dist, pos, jnp.where(degenerate, frame, ours)
+        ours, defined = jax.vmap(capsule_frame)(normal, axis)  # [pairs, 3, 3], [pairs]
+        ours = jnp.repeat(ours, mjx_collider.ncon, axis=0)
+        defined = jnp.repeat(defined, mjx_collider.ncon)[:, None, None]
+        return dist, pos, jnp.where(defined, ours, frame)
 
     plane_capsule.ncon = mjx_collider.ncon
     table[key] = plane_capsule
