@@ -54,6 +54,18 @@ def schema_of(cls, name: str, extra=()) -> type:
     return dataclasses.make_dataclass(name, specs)
 
 
+def sweep_schema() -> type:
+    """``sweep.algo.FIELD=[...]``'s schema: every field of every registered config (untyped, so
+    that ``rlbench.config.build_sweep`` gives the refusal naming what may be swept)."""
+    names = sorted({f.name for s in C.algorithms().values() for f in dataclasses.fields(s.config)})
+    algo = dataclasses.make_dataclass(
+        "sweep_algo", [(n, Any, dataclasses.field(default=None)) for n in names]
+    )
+    return dataclasses.make_dataclass(
+        "sweep", [("algo", algo, dataclasses.field(default_factory=algo))]
+    )
+
+
 @dataclasses.dataclass
 class PresetSchema:
     name: Optional[str] = None  # noqa: UP045
@@ -74,7 +86,9 @@ def register() -> None:
         ]
         cs.store(group="algo", name=spec.name, node=schema_of(spec.config, spec.name, extra))
     cs.store(group="env", name="schema", node=schema_of(C.EnvConfig, "env"))
+    sweep = sweep_schema()
     run_extra = [
+        ("sweep", sweep, dataclasses.field(default_factory=sweep)),
         ("total_steps", int, dataclasses.field(default=C.PPOConfig.total_steps)),
         ("resume", Optional[str], dataclasses.field(default=None)),  # noqa: UP045
         ("preset", PresetSchema, dataclasses.field(default_factory=PresetSchema)),
@@ -102,6 +116,8 @@ def field_comments(cls) -> dict[str, str]:
 
 
 RUN_EXTRA_HELP = {
+    "sweep.algo.FIELD": "[v1,v2,...]: values as a batch axis beside the seeds, one program "
+    "(several fields: a grid; the fields each algorithm can sweep are its SWEEPABLE)",
     "total_steps": "environment steps per trial (sets algo.total_steps)",
     "resume": "a run directory to continue from its checkpoint (total_steps= may extend it)",
 }
@@ -148,7 +164,8 @@ def help_text() -> str:
         "rlbench: PPO and SAC on MJX locomotion, every seed in one XLA program",
         "",
         "python -m rlbench.run [algo=...] [env=...] [experiment=PRESET] [key=value ...]",
-        "python -m rlbench.run -m algo=ppo,sac env=hopper,halfcheetah     (a sweep)",
+        "python -m rlbench.run -m algo=ppo,sac env=hopper,halfcheetah     (one run each)",
+        "python -m rlbench.run algo=sac sweep.algo.learning_rate=[1e-4,3e-4]  (one program)",
         "",
         "Groups:",
         f"  algo        {' | '.join(C.algo_names())}",
@@ -156,7 +173,7 @@ def help_text() -> str:
         "  experiment  paper_<algo>_<env> | tuned_<algo>_<env> | fast_sac_<env> | brax_sac_<env> | zoo_ppo_halfcheetah | quick",
         "",
         "Run options:",
-        *_options(C.RunConfig, "", skip=("algo",)),
+        *_options(C.RunConfig, "", skip=("algo", "sweep")),
         *[f"  {k}=...".ljust(34) + "  " + v for k, v in RUN_EXTRA_HELP.items()],
         "",
         "Environment options (env.*):",
@@ -261,6 +278,13 @@ def _allowed(schema: str) -> str:
         own = spec.schema or spec.name
         cls.setdefault(own, spec.config)
         where[own] = (where[own] + "|" if own in where else " of algo=") + spec.name
+    if schema == "sweep":
+        return "; only sweep.algo.FIELD=[values] (algorithm fields) can be swept"
+    if schema == "sweep_algo":
+        return "; sweepable: " + "; ".join(
+            f"algo={s.name}: {list(getattr(s.config, 'SWEEPABLE', ()))}"
+            for s in C.algorithms().values()
+        )
     if schema not in cls:
         return " (see --help)"
     where = where.get(schema, "")

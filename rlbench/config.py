@@ -60,6 +60,10 @@ class PPOConfig:
     value baseline, as the study's base PPO."""
 
     PREFIX = "algo."
+    # fields whose values can be a batch axis beside the seeds (sweep.algo.FIELD=[...]): they
+    # change no array shape and no branch of the program
+    SWEEPABLE = ("learning_rate", "gamma", "gae_lambda", "clip_eps", "vf_coef", "ent_coef")
+    SWEEPABLE += ("init_std", "reward_scale")
     variant: str = "gae"  # gae | base (returns-to-go minus the value baseline)
     total_steps: int = 1_000_000  # environment steps per seed
     num_envs: int = 1  # parallel environments per seed (the study stepped one)
@@ -165,6 +169,9 @@ class SACConfig(OffPolicySchedule):
     """SAC with twin critics, Polyak-averaged targets and automatic temperature."""
 
     PREFIX = "algo."
+    # fields whose values can be a batch axis beside the seeds (sweep.algo.FIELD=[...])
+    SWEEPABLE = ("learning_rate", "alpha_learning_rate", "gamma", "tau", "init_alpha")
+    SWEEPABLE += ("target_entropy", "reward_scale")
     total_steps: int = 1_000_000  # environment steps per seed
     num_envs: int = 1  # parallel environments per seed (the study stepped one)
     learning_rate: float = 3e-4  # Adam step size of actor, critics and (by default) temperature
@@ -361,6 +368,73 @@ register("sac", SACConfig, "rlbench.algos.sac", label="SAC", sizes=("num_envs", 
 
 
 @dataclass(frozen=True)
+class Sweep:
+    """Hyperparameter values as a batch axis beside the seeds (``sweep.algo.FIELD=[v1,v2,...]``):
+    a trial for every combination of the swept values (a grid, the first field varying slowest)
+    and every seed, all in the run's one program. No sweep: one combination, the config's own."""
+
+    fields: tuple = ()  # swept algo fields, in command-line order
+    values: tuple = ()  # per field, its values
+
+    @property
+    def combinations(self) -> list[dict]:
+        import itertools
+
+        return [dict(zip(self.fields, c, strict=True)) for c in itertools.product(*self.values)]
+
+    @property
+    def size(self) -> int:
+        return len(self.combinations)
+
+    def as_dict(self) -> dict:
+        """As config.yaml keeps it: ``{"algo": {FIELD: [values]}}``, {} without a sweep."""
+        return (
+            {"algo": {f: list(v) for f, v in zip(self.fields, self.values, strict=True)}}
+            if self.fields
+            else {}
+        )
+
+
+def build_sweep(d, spec: Algorithm, algo: dict) -> Sweep:
+    """A composed config's ``sweep`` (``{"algo": {FIELD: [values]}}`` or empty) -> Sweep, or a
+    ConfigError naming the field: only the algorithm's ``SWEEPABLE`` fields, each a non-empty list
+    of distinct numbers every one of which the config's own checks accept."""
+    if not d:
+        return Sweep()
+    require(isinstance(d, dict), "sweep", "sweep.algo.FIELD=[values]", d)
+    for key in d:
+        require(key == "algo", f"sweep.{key}", "absent: only algo.* fields can be swept", d[key])
+    swept = {k: v for k, v in (d.get("algo") or {}).items() if v is not None}
+    sweepable = list(getattr(spec.config, "SWEEPABLE", ()))
+    fields_, values = [], []
+    for name, vals in swept.items():
+        where = f"sweep.algo.{name}"
+        if name not in {f.name for f in fields(spec.config)}:
+            raise ConfigError(
+                f"{where} is not an option of algo={spec.name}; sweepable: {sweepable}"
+            )
+        if name not in sweepable:
+            raise ConfigError(
+                f"{where}: {name} shapes the program (array sizes or its branches), so its values "
+                f"cannot share one; sweepable for algo={spec.name}: {sweepable} (for {name}, one "
+                f"run per value: -m algo.{name}=A,B)"
+            )
+        ok = isinstance(vals, list | tuple) and len(vals) > 0
+        ok = ok and all(isinstance(v, int | float) and not isinstance(v, bool) for v in vals)
+        require(ok, where, "a non-empty list of numbers, e.g. [1e-4,3e-4]", vals)
+        twice = sorted({v for v in vals if list(vals).count(v) > 1})
+        require(not twice, where, f"a list of distinct values ({twice} appear twice)", list(vals))
+        for v in vals:
+            try:
+                spec.config(**{**algo, name: float(v)})
+            except ConfigError as e:
+                raise ConfigError(f"{where}={v}: {e}") from None
+        fields_.append(name)
+        values.append(tuple(float(v) for v in vals))
+    return Sweep(tuple(fields_), tuple(values))
+
+
+@dataclass(frozen=True)
 class RunConfig:
     """What one run does besides its algorithm: seeds, devices, chunks, checkpoints."""
 
@@ -375,6 +449,12 @@ class RunConfig:
     matmul_precision: str = "highest"  # highest | high | default (TF32 on GPUs hurts RL)
     deterministic: bool = False  # XLA's deterministic GPU kernels (bit-identical reruns)
     env: EnvConfig = field(default_factory=EnvConfig)
+    sweep: Sweep = field(default_factory=Sweep)  # sweep.algo.FIELD=[...]: values beside seeds
+
+    @property
+    def trials(self) -> int:
+        """The batch of one program: every seed for every combination of swept values."""
+        return self.seeds * self.sweep.size
 
     def __post_init__(self):
         _one_of(self, "algo", algo_names())
@@ -392,7 +472,7 @@ class RunConfig:
         _one_of(self, "matmul_precision", MATMUL_PRECISIONS)
 
 
-RUN_KEYS = tuple(f.name for f in fields(RunConfig) if f.name not in ("algo", "env"))
+RUN_KEYS = tuple(f.name for f in fields(RunConfig) if f.name not in ("algo", "env", "sweep"))
 
 
 def build_configs(d: dict) -> tuple[RunConfig, PPOConfig | SACConfig]:
@@ -416,8 +496,12 @@ def build_configs(d: dict) -> tuple[RunConfig, PPOConfig | SACConfig]:
             f"experiment={preset['name']} is a preset of algo={'|'.join(preset['algos'])}; got "
             f"algo={name} (drop experiment= or pick its algorithm)"
         )
-    run = RunConfig(algo=name, env=EnvConfig(**env), **{k: d[k] for k in RUN_KEYS if k in d})
-    return run, spec.config(**algo)
+    algo_cfg = spec.config(**algo)
+    swept = build_sweep(d.get("sweep"), spec, algo)
+    run = RunConfig(
+        algo=name, env=EnvConfig(**env), sweep=swept, **{k: d[k] for k in RUN_KEYS if k in d}
+    )
+    return run, algo_cfg
 
 
 def _known(d: dict, cls, message: str) -> None:
@@ -434,8 +518,11 @@ def config_dict(run_cfg: RunConfig, algo_cfg) -> dict:
     def plain(x):
         return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(x).items()}
 
-    return {
+    out = {
         "algo": {"name": run_cfg.algo, **plain(algo_cfg)},
         "env": plain(run_cfg.env),
         **{k: getattr(run_cfg, k) for k in RUN_KEYS},
     }
+    if run_cfg.sweep.fields:  # a plain run's config.yaml (and its checkpoint's) is unchanged
+        out["sweep"] = run_cfg.sweep.as_dict()
+    return out

@@ -194,11 +194,17 @@ class Console:
     def header(self, run_cfg, algo_cfg, device: dict, run_dir: str) -> None:
         """The run's first line; also what ``progress`` needs to know about the run."""
         env = run_cfg.env
-        self.seeds, self.steps_per_iteration = run_cfg.seeds, algo_cfg.steps_per_iteration
+        self.seeds, self.steps_per_iteration = run_cfg.trials, algo_cfg.steps_per_iteration
         self.total_iterations = algo_cfg.num_iterations
         steps = algo_cfg.num_iterations * algo_cfg.steps_per_iteration
+        sweep = run_cfg.sweep
+        swept = " x ".join(
+            f"{len(v)} values of algo.{f}" for f, v in zip(sweep.fields, sweep.values, strict=True)
+        )
+        trials = f"{swept} x {run_cfg.seeds} seeds ({run_cfg.trials} trials)" if swept else ""
         self.line(
-            f"{run_cfg.algo} on {env.name} ({env.model} model): {run_cfg.seeds} seeds x "
+            f"{run_cfg.algo} on {env.name} ({env.model} model): "
+            f"{trials or f'{run_cfg.seeds} seeds'} x "
             f"{steps:,} env steps on {device['seed_devices']} x {device['device_kind']} "
             f"({device['platform']}); writing {run_dir}"
         )
@@ -243,10 +249,22 @@ class Console:
         )
 
     def finished(self, summary: dict, wall: dict) -> None:
+        for row in summary.get("sweep", {}).get("per_value", []):
+            values = ", ".join(f"{k}={v:g}" for k, v in row["values"].items())
+            mean = row["final_return_mean"]
+            self.line(
+                f"{values}: "
+                + (
+                    "every seed diverged"
+                    if mean is None
+                    else f"final return {mean:.1f} ± {row['final_return_std']:.1f}"
+                )
+            )
         mean, std = summary["final_return_mean"], summary["final_return_std"]
         result = "every seed diverged" if mean is None else f"final return {mean:.1f} ± {std:.1f}"
         self.line(
-            f"{result} over {summary['seeds']} seeds; "
+            f"{result} over {summary.get('trials', summary['seeds'])} "
+            f"{'trials' if 'trials' in summary else 'seeds'}; "
             f"{summary['env_steps_per_second']:,.0f} env steps/s; "
             f"compile {wall['compile_seconds']:.1f} s, run {wall['run_seconds']:.1f} s"
         )

@@ -78,13 +78,18 @@ class Chunks:
     """One compiled program per chunk length (every chunk but perhaps the last has the same
     length), compiled ahead of its first call with its seconds added to ``wall``."""
 
-    def __init__(self, placement, algo, algo_cfg, env, wall: dict, console):
-        from rlbench import training
+    def __init__(self, placement, algo, algo_cfg, env, wall: dict, console, values=None):
+        from rlbench import sweep
         from rlbench.parallel import over_seeds
 
+        swept = values is not None
         self._jit = lambda n: placement.jit(
-            over_seeds(training.make_chunk(algo, algo_cfg, env, n)), num_shared=1, donate=True
+            over_seeds(sweep.chunk_fn(algo, algo_cfg, env, n, swept), batched=1 + swept),
+            num_shared=1,
+            donate=True,
+            batched=1 + swept,
         )
+        self._values = () if values is None else (values,)  # a swept run's trial values
         self._compiled = {}
         self._wall = wall
         self._console = console
@@ -93,7 +98,7 @@ class Chunks:
         if n not in self._compiled:
             t0 = time.perf_counter()
             self._console.compiling()
-            lowered = self._jit(n).lower(state, 0)
+            lowered = self._jit(n).lower(state, *self._values, 0)
             self._compiled[n] = wait_for(lowered.compile, on_wait=self._console.compiling)
             spent = time.perf_counter() - t0
             self._wall["compile_seconds"] += spent
@@ -107,7 +112,8 @@ class Chunks:
 
         self.compile(state, n)
         t0 = time.perf_counter()
-        state, m = wait_for(lambda: jax.block_until_ready(self._compiled[n](state, start)))
+        run = self._compiled[n]
+        state, m = wait_for(lambda: jax.block_until_ready(run(state, *self._values, start)))
         return state, to_host(m), time.perf_counter() - t0
 
 
@@ -120,11 +126,14 @@ def check_memory(run_cfg, algo, algo_cfg, env, num_devices: int) -> None:
     if have is None:
         return
     per_seed = algo.memory_bytes(algo_cfg, env)
-    per_device = run_cfg.seeds // num_devices
+    per_device = run_cfg.trials // num_devices
     if per_seed * per_device > 0.9 * have:
         sizes = ", ".join(f"algo.{k}" for k in ALGORITHMS[run_cfg.algo].sizes)
+        what = f"seeds={run_cfg.seeds}"
+        if run_cfg.sweep.fields:
+            what += f" x {run_cfg.sweep.size} swept values"
         raise ConfigError(
-            f"seeds={run_cfg.seeds} needs about {per_seed * per_device / 2**30:,.1f} GiB per "
+            f"{what} needs about {per_seed * per_device / 2**30:,.1f} GiB per "
             f"device ({per_seed / 2**20:,.1f} MiB per seed, {per_device} seeds on each of "
             f"{num_devices}) but a device has {have / 2**30:.1f} GiB; at most "
             f"{int(0.9 * have // per_seed)} seeds per device fit (or reduce {sizes})"
@@ -148,7 +157,7 @@ def prepare(run_cfg, algo_cfg) -> Prepared:
     from rlbench.parallel import SeedSharding
 
     try:
-        placement = SeedSharding.create(run_cfg.devices, run_cfg.seeds)
+        placement = SeedSharding.create(run_cfg.devices, run_cfg.trials)
     except ValueError as e:
         raise ConfigError(str(e)) from None
     algo = algorithms()[run_cfg.algo].load()
@@ -178,8 +187,8 @@ def execute(
 def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared) -> dict:
     import jax
 
-    from rlbench import provenance
-    from rlbench.parallel import is_main_process, over_seeds, seed_keys
+    from rlbench import provenance, sweep
+    from rlbench.parallel import is_main_process, over_seeds
 
     placement, algo, env = prepared.placement, prepared.algo, prepared.env
     main_process = is_main_process()
@@ -187,11 +196,14 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
     device["device_kind"] = placement.mesh.devices.flat[0].device_kind
     console.header(run_cfg, algo_cfg, device, run_dir)
     config_text = results.config_yaml(config_dict(run_cfg, algo_cfg))
-    keys = seed_keys(run_cfg.seed, run_cfg.seeds)
+    keys, values = sweep.trial_keys(run_cfg), sweep.trial_values(run_cfg)
+    trial_inputs = (keys,) if values is None else (keys, values)
+    init_trial = sweep.init_fn(algo, algo_cfg, env, values is not None)
+    batched = len(trial_inputs)
     ckpt_dir = os.path.join(run_dir, "checkpoint")
     record = RunRecord({}, 0, {"compile_seconds": 0.0, "run_seconds": 0.0})
     if resume and checkpoint.exists(ckpt_dir):
-        like = jax.eval_shape(over_seeds(lambda k: algo.init(algo_cfg, env, k)), keys)
+        like = jax.eval_shape(over_seeds(init_trial, batched), *trial_inputs)
         checkpoint.check(ckpt_dir, like, _without_total(config_text))
         state, record.metrics, record.start, record.wall = checkpoint.restore(ckpt_dir, like)
         state = placement.put(state)
@@ -201,11 +213,12 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
             console.line("no checkpoint yet: starting from the beginning")
         if main_process and not resume:
             results.write_config(run_dir, config_text, command)
-        init = placement.jit(over_seeds(lambda k: algo.init(algo_cfg, env, k)))
-        placed = placement.put(keys)
-        lowered = init.lower(placed)
-        state = wait_for(lambda: lowered.compile()(placed))
-    chunks = Chunks(placement, algo, algo_cfg, env, record.wall, console)
+        init = placement.jit(over_seeds(init_trial, batched), batched=batched)
+        placed = placement.put(trial_inputs)
+        lowered = init.lower(*placed)
+        state = wait_for(lambda: lowered.compile()(*placed))
+    placed_values = None if values is None else placement.put(values)
+    chunks = Chunks(placement, algo, algo_cfg, env, record.wall, console, placed_values)
     sinks = Sinks(run_dir, run_cfg, algo, main_process, _without_total(config_text), console)
     try:
         train_chunks(state, record, chunks, sinks, flag, run_cfg, algo_cfg)
@@ -232,6 +245,7 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
         "date": provenance.now(),
         **results.commands(run_dir, command, resume),
     }
+    summary.update(sweep.summary(run_cfg, summary["final_return_per_seed"]))
     if main_process:
         results.write_json(os.path.join(run_dir, "summary.json"), summary)
     console.finished(summary, record.wall)

@@ -51,7 +51,8 @@ def load_run(run_dir: str) -> LoadedRun:
 
     from rlbench import checkpoint, envs, results
     from rlbench.config import ConfigError, algorithms, build_configs
-    from rlbench.parallel import over_seeds, seed_keys
+    from rlbench.parallel import over_seeds
+    from rlbench.sweep import trial_keys
 
     try:
         run_cfg, algo_cfg = build_configs(results.read_config(run_dir))
@@ -61,9 +62,8 @@ def load_run(run_dir: str) -> LoadedRun:
     algo = algorithms()[run_cfg.algo].load()
     # Only the state's structure, shapes and dtypes are needed to read the file into: trace the
     # initialisation, do not compile and run it.
-    like = jax.eval_shape(
-        over_seeds(lambda k: algo.init(algo_cfg, env, k)), seed_keys(run_cfg.seed, run_cfg.seeds)
-    )
+    # (a swept run's trials have the shapes of a plain run's seeds: no swept field shapes them)
+    like = jax.eval_shape(over_seeds(lambda k: algo.init(algo_cfg, env, k)), trial_keys(run_cfg))
     if os.path.exists(os.path.join(run_dir, results.POLICY_FILE)):
         policy = results.read_policy(run_dir, algo.policy_of(like))
     elif checkpoint.exists(os.path.join(run_dir, "checkpoint")):
@@ -112,7 +112,7 @@ def rollouts(run: LoadedRun, seed: int = 12345, max_steps: int | None = None, ep
         act = lambda obs: run.act(policy, obs)
         return run_episodes(run.env, act, key, episodes, max_steps, _record)
 
-    keys = jax.random.split(jax.random.PRNGKey(seed), run.run_cfg.seeds)
+    keys = jax.random.split(jax.random.PRNGKey(seed), run.run_cfg.trials)
     returns, traj = jax.jit(over_seeds(one))((run.policy, keys))
     out = {k: np.asarray(v)[:, :, 0] for k, v in traj.items()}
     out["all_returns"] = np.asarray(returns)
@@ -143,7 +143,7 @@ def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say
         raise ValueError(
             f"env.name={name!r} has no Gymnasium counterpart; one of {list(envs.GYMNASIUM_IDS)}"
         )
-    seeds = run.run_cfg.seeds
+    seeds = run.run_cfg.trials
     returns = np.zeros((seeds, episodes))
     lengths = np.zeros((seeds, episodes), int)
     firsts = [None] * seeds

@@ -29,13 +29,15 @@ def seed_keys(seed: int, num_seeds: int) -> jax.Array:
     return jnp.stack([jax.random.fold_in(base, i) for i in range(num_seeds)])
 
 
-def over_seeds(fn):
-    """fn(per_seed, *shared) -> the same over a leading seed axis of its first argument only."""
+def over_seeds(fn, batched: int = 1):
+    """fn(*per_seed, *shared) -> the same over a leading seed axis of its first ``batched``
+    arguments (a trial's state, and a swept run's values, ``rlbench.sweep``) only."""
 
-    def batched(first, *rest):
-        return jax.vmap(lambda x: fn(x, *rest))(first)
+    def over(*args):
+        per_seed, rest = args[:batched], args[batched:]
+        return jax.vmap(lambda *x: fn(*x, *rest))(*per_seed)
 
-    return batched
+    return over
 
 
 # -- placement over devices ---------------------------------------------------------------------
@@ -126,12 +128,13 @@ class SeedSharding:
         """A seed-batched pytree (leaves [S, ...]) placed with its seeds split over the mesh."""
         return jax.device_put(tree, self.seeds)
 
-    def jit(self, fn, num_shared: int = 0, donate: bool = False):
-        """jit of fn(seed_batched, *shared) with the seed axis split over the mesh in and out;
-        the ``num_shared`` later arguments (scalars such as an iteration index) are replicated."""
+    def jit(self, fn, num_shared: int = 0, donate: bool = False, batched: int = 1):
+        """jit of fn(*seed_batched, *shared) with the seed axis of its first ``batched``
+        arguments split over the mesh in and out; the ``num_shared`` later arguments (scalars
+        such as an iteration index) are replicated; ``donate`` gives up the first argument."""
         return jax.jit(
             fn,
-            in_shardings=(self.seeds, *([self.replicated] * num_shared)),
+            in_shardings=(*([self.seeds] * batched), *([self.replicated] * num_shared)),
             out_shardings=self.seeds,
             donate_argnums=(0,) if donate else (),
         )

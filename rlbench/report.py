@@ -18,7 +18,7 @@ import sys
 import numpy as np
 
 from rlbench import results
-from rlbench.analysis import gaits, stats
+from rlbench.analysis import gaits, sensitivity, stats
 from rlbench.analysis.curves import curves, name
 from rlbench.envs import SUITE_ENVS
 
@@ -68,7 +68,8 @@ def load(run_dirs: list[str]) -> list[dict]:
         check = os.path.join(d, "gymnasium_eval.json")
         gym = results.read_json(check) if os.path.exists(check) else None
         final = results.final_returns(results.mask_diverged(m))
-        runs.append({"dir": d, "summary": s, "metrics": m, "final": final, "gymnasium": gym})
+        run = {"dir": d, "summary": s, "metrics": m, "final": final, "gymnasium": gym}
+        runs.extend(sensitivity.views(run))  # a swept run: one run per combination of values
     return runs
 
 
@@ -194,8 +195,8 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds, say=None) -> str:
         else:
             ro = rollouts(load_run(r["dir"]))
         labels, order = [], ()
-        for i in range(ro["returns"].shape[0]):
-            if not np.isfinite(r["final"][i]):
+        for j, i in enumerate(r.get("trials") or range(ro["returns"].shape[0])):
+            if not np.isfinite(r["final"][j]):
                 continue  # a diverged seed's policy holds NaNs
             n = max(1, int(ro["lengths"][i]))
             traj = {k: ro[k][i, :n] for k in ("x_velocity", "torso_angle", "terminated")}
@@ -294,7 +295,7 @@ def write_report(
             if timeline_fig
             else []
         ),
-        "Runs: " + ", ".join(f"`{r['dir']}`" for r in runs),
+        "Runs: " + ", ".join(f"`{d}`" for d in dict.fromkeys(r["dir"] for r in runs)),
         "",
         "## Training curves",
         "",
@@ -307,6 +308,10 @@ def write_report(
         + no_eval_note(runs),
         "",
         table(runs),
+        "",
+        "## Sensitivity to swept hyperparameters",
+        "",
+        sensitivity.section(runs, out_dir, ret),
         "",
         "## Does SAC beat PPO?",
         "",

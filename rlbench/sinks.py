@@ -19,7 +19,7 @@ class Sinks:
     def __init__(self, run_dir, run_cfg, algo, main_process: bool, config_text: str, console):
         self.run_dir, self.run_cfg, self.algo = run_dir, run_cfg, algo
         self.main_process, self.config_text, self.console = main_process, config_text, console
-        self.tb = TensorBoard(run_dir, run_cfg.seeds if main_process else 0)
+        self.tb = TensorBoard(run_dir, run_cfg.trials if main_process else 0)
 
     def after_chunk(self, state, record, m: dict, n: int, spent: float, done, final):
         """After a chunk of n iterations (``record``: the driver's RunRecord, updated)."""

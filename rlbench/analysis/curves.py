@@ -14,8 +14,8 @@ from rlbench import results
 
 def name(run: dict) -> str:
     """A run's name in a report: its directory's base name (two runs of one algorithm on one
-    environment are told apart by it)."""
-    return os.path.basename(os.path.normpath(run["dir"]))
+    environment are told apart by it), or a swept run's view's label (``sensitivity.views``)."""
+    return run.get("label") or os.path.basename(os.path.normpath(run["dir"]))
 
 
 def _band(ax, x, y, label):
