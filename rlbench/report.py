@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from rlbench import results
+from rlbench import results, robustness
 from rlbench.analysis import gaits, sensitivity, stats
 from rlbench.analysis.curves import curves, name
 from rlbench.envs import SUITE_ENVS
@@ -333,6 +333,10 @@ def write_report(
         "in absolute terms). Failed episodes: below half their own seed's median return.",
         "",
         gymnasium_section(runs),
+        "",
+        "## Robustness to perturbed physics",
+        "",
+        robustness.section([r["dir"] for r in runs], out_dir),
         "",
         "## Gaits",
         "",

@@ -70,7 +70,7 @@ def pools(plan: Plan, mps_env: dict | None, gpus: list[dict]) -> tuple[dict, str
 def make_jobs(plan: Plan, built: dict, study_dir: str) -> list:
     """A study's jobs: per run, train -> Gymnasium check -> video (after the rendering probe).
     ``built``: each run's configs, from ``study_plan.check``."""
-    from rlbench.envs import GYMNASIUM_IDS
+    from rlbench.envs import GYMNASIUM_IDS, SUITE_ENVS
     from rlbench.jobs import Job
 
     py, logs = sys.executable, os.path.join(study_dir, "logs")
@@ -127,6 +127,21 @@ def make_jobs(plan: Plan, built: dict, study_dir: str) -> list:
                 log=os.path.join(logs, f"{label}.check.log"),
             )
         )
+        env_cfg = built[label][0].env
+        if plan.robustness and env_cfg.name in SUITE_ENVS and env_cfg.model == "gymnasium":
+            jobs.append(
+                Job(
+                    f"{label}/robustness",
+                    [py, "-m", "rlbench.robustness", run_dir, "--episodes", str(plan.episodes)],
+                    label=f"{label} robustness",
+                    done=lambda d=run_dir: os.path.exists(os.path.join(d, "robustness.json")),
+                    after=(f"{label}/train",),
+                    pool="host",
+                    env={"JAX_PLATFORMS": "cpu"},
+                    skip_reason=lambda d=run_dir: _diverged(d),
+                    log=os.path.join(logs, f"{label}.robustness.log"),
+                )
+            )
         if plan.videos:
             steps = [] if plan.video_steps is None else ["--steps", str(plan.video_steps)]
             jobs.append(

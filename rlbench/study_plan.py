@@ -18,6 +18,7 @@ STUDY_KEYS = (
     "video_steps",
     "videos",
     "per_device",
+    "robustness",
 )
 
 
@@ -34,6 +35,8 @@ class Plan:
     # runs at once on each device: None lets the study choose (every run at once on a GPU under
     # CUDA MPS, one without it, one on a CPU); 2 on a 2-core CPU, where XLA compiles serially
     per_device: int | None = None
+    # each run's final policies on perturbed bodies as well (rlbench.robustness), after training
+    robustness: bool = False
 
     def to_json(self) -> dict:
         return dataclasses.asdict(self)
@@ -80,8 +83,9 @@ def parse(argv: list[str]) -> tuple[dict, list[str]]:
         if key in own and own[key] not in ("null", ""):
             if not own[key].replace("_", "").isdigit() or int(own[key]) < 1:
                 raise cli.CommandLineError(f"{key} must be a positive integer; got {own[key]!r}")
-    if own.get("videos", "true") not in ("true", "false"):
-        raise cli.CommandLineError(f"videos must be true or false; got {own['videos']!r}")
+    for key in ("videos", "robustness"):
+        if own.get(key, "true") not in ("true", "false"):
+            raise cli.CommandLineError(f"{key} must be true or false; got {own[key]!r}")
     if "out_dir" in own and not own["out_dir"].strip():
         raise cli.CommandLineError("out_dir must be a non-empty directory path; got ''")
     return own, runs
@@ -119,6 +123,7 @@ def make_plan(own: dict, extra: list[str]) -> Plan:
         own.get("videos", "true") == "true",
         runs,
         _optional_int(own.get("per_device", spec.get("per_device"))),
+        str(own.get("robustness", spec.get("robustness", False))).lower() == "true",
     )
 
 

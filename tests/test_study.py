@@ -149,3 +149,23 @@ def test_a_study_that_cannot_render_finishes_and_a_stuck_video_stops_it(tmp_path
     assert last["jobs"]["ppo_halfcheetah/train"]["status"] == "done earlier"
     assert set(last["timeline"]) == set(RUNS) and "video" in last["timeline"]["ppo_halfcheetah"]
     assert os.path.exists(os.path.join(d, "timeline.png"))
+
+
+def test_a_study_evaluates_robustness_where_its_file_or_command_line_asks(tmp_path):
+    """robustness: true (paper, tuned, suite; or robustness=true) adds one robustness job per
+    run of a MuJoCo body, after its training; the quick study leaves it out."""
+    from rlbench import study as study_mod
+    from rlbench import study_plan
+
+    def jobs(own):
+        plan = study_plan.make_plan(own, [])
+        return plan, [j for j in study_mod.make_jobs(plan, study_plan.check(plan), str(tmp_path))]
+
+    plan, quick = jobs({"study": "quick"})
+    assert not plan.robustness and not [j for j in quick if j.name.endswith("/robustness")]
+    plan, asked = jobs({"study": "quick", "robustness": "true"})
+    rob = {j.name: j for j in asked if j.name.endswith("/robustness")}
+    assert sorted(rob) == ["ppo_halfcheetah/robustness", "sac_halfcheetah/robustness"]
+    assert rob["ppo_halfcheetah/robustness"].after == ("ppo_halfcheetah/train",)
+    assert "rlbench.robustness" in rob["ppo_halfcheetah/robustness"].command
+    assert study_plan.make_plan({"study": "paper"}, []).robustness

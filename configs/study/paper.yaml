@@ -7,6 +7,7 @@
 seeds: 10
 episodes: 10      # Gymnasium check: episodes per seed
 video_steps: null # rendered steps per seed (null: the whole episode)
+robustness: true  # every run's final policies on perturbed bodies too (rlbench.robustness)
 runs:
   ppo_hopper: [experiment=paper_ppo_hopper, algo.num_envs=256, algo.rollout_steps=8, algo.eval_every=61, solver=capped]
   ppo_halfcheetah: [experiment=paper_ppo_halfcheetah, algo.num_envs=256, algo.rollout_steps=8, algo.eval_every=61, solver=capped]

@@ -4,6 +4,7 @@
 seeds: 5
 episodes: 10
 video_steps: null
+robustness: true  # each run's final policies on perturbed bodies (rlbench.robustness)
 runs:
   ppo_walker2d: [experiment=tuned_ppo_walker2d]
   ppo_ant: [experiment=tuned_ppo_ant]

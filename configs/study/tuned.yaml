@@ -5,6 +5,7 @@
 seeds: 5
 episodes: 10
 video_steps: null
+robustness: true  # each run's final policies on perturbed bodies (rlbench.robustness)
 runs:
   ppo_hopper: [experiment=tuned_ppo_hopper]
   ppo_halfcheetah: [experiment=tuned_ppo_halfcheetah]

@@ -1,5 +1,5 @@
 """Where a study's time went: one row per run, one bar per phase (waiting for a slot, compiling,
-training, the Gymnasium check, the video), from the timeline ``rlbench.study`` records in
+training, the Gymnasium check, the video, the robustness evaluation), from the timeline ``rlbench.study`` records in
 study.json, and the study's whole wall-clock beside the seed study's hours of trials."""
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ PHASES = (  # (name, colour); "compile" and "train" split the train job at its "
     ("train", "#3182bd"),
     ("check", "#31a354"),
     ("video", "#756bb1"),
+    ("robustness", "#e6550d"),
 )
 
 
@@ -24,7 +25,7 @@ def bars(row: dict) -> list[tuple[str, float, float]]:
         split = row.get("compiled", train[0])
         end = train[1] if train[1] is not None else split
         out += [("compile", train[0], split), ("train", split, end)]
-    for phase in ("check", "video"):
+    for phase in ("check", "video", "robustness"):
         span = row.get(phase)
         if span and span[0] is not None and span[1] is not None:
             out.append((phase, span[0], span[1]))
