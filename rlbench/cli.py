@@ -105,7 +105,6 @@ def register() -> None:
 def field_comments(cls) -> dict[str, str]:
     """Each field's trailing ``# comment`` in this file: what ``--help`` prints beside it."""
     import inspect
-    import re
 
     out = {}
     for line in inspect.getsource(cls).splitlines():
@@ -243,8 +242,10 @@ def preset_mismatch(overrides: list[str]) -> None:
 
 
 def one_line(e: BaseException) -> str:
-    """A hydra or OmegaConf composition error as one line naming the key."""
-    from omegaconf.errors import OmegaConfBaseException
+    """A hydra or OmegaConf composition error as one line naming the key (from the errors'
+    own fields: the key, the schema it is not in, the group's options)."""
+    from hydra.errors import MissingConfigException
+    from omegaconf.errors import ConfigAttributeError, ConfigKeyError, OmegaConfBaseException
 
     chain = []
     while e is not None and e not in chain:
@@ -252,21 +253,16 @@ def one_line(e: BaseException) -> str:
         e = e.__cause__ or e.__context__
     for err in chain:
         if isinstance(err, OmegaConfBaseException) and getattr(err, "full_key", None):
-            key, msg = err.full_key, str(err).splitlines()[0]
-            m = re.match(r"Key '(\w+)' not in '(\w+)'", msg)
-            if m:
-                return f"{key} is not an option{_allowed(m.group(2))}"
-            return f"{key}: {msg}"
-    text = str(chain[0])
-    m = re.search(
-        r"Could not find '([\w/]+)/(\w+)'.*?Available options in '[\w/]+':\n(.*?)(\n\S|$)",
-        text,
-        re.S,
-    )
-    if m:
-        options = ", ".join(o.strip() for o in m.group(3).split("\n") if o.strip())
-        return f"{m.group(1)}={m.group(2)} is not an option; available: {options}"
-    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+            key = err.full_key
+            if isinstance(err, ConfigAttributeError | ConfigKeyError):
+                schema = getattr(err.object_type, "__name__", "")
+                return f"{key} is not an option{_allowed(schema)}"
+            return f"{key}: {str(err).splitlines()[0]}"
+        if isinstance(err, MissingConfigException) and err.options is not None:
+            group, _, name = (err.missing_cfg_file or "").rpartition("/")
+            options = ", ".join(o for o in err.options if o != "schema")
+            return f"{group}={name} is not an option; available: {options}"
+    lines = [ln.strip() for ln in str(chain[0]).splitlines() if ln.strip()]
     return "; ".join(lines[:2]) if lines else type(chain[0]).__name__
 
 
@@ -295,13 +291,19 @@ def _allowed(schema: str) -> str:
 
 
 def split_sweep(overrides: list[str]) -> list[list[str]]:
-    """The jobs of a ``-m`` command line: one override list per combination, as hydra's basic
-    sweeper makes them."""
-    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    """The jobs of a ``-m`` command line: one override list per combination of the sweep
+    overrides' values (the first varying slowest, as hydra's basic sweeper orders them)."""
+    import itertools
+
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     parsed = OverridesParser.create().parse_overrides(overrides)
-    return [job for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
+    choices = []
+    for o, text in zip(parsed, overrides, strict=True):
+        key = text.split("=", 1)[0]
+        values = o.sweep_string_iterator() if o.is_sweep_override() else None
+        choices.append([f"{key}={v}" for v in values] if values is not None else [text])
+    return [list(c) for c in itertools.product(*choices)]
 
 
 def task_overrides(argv: list[str]) -> list[str]:

@@ -115,24 +115,30 @@ def table(runs: list[dict]) -> str:
 
 
 def sac_vs_ppo(runs: list[dict]) -> str:
-    """P(SAC > PPO) for every SAC run against every PPO run of either variant on its environment,
-    each named (a dict keyed by algorithm and environment once kept only the last PPO run)."""
+    """P(X > Y) for every pair of runs of two algorithms on one environment, X the one registered
+    later (SAC against both PPO variants, base PPO against PPO, an algorithm of one's own against
+    all three), each run named (a dict keyed by algorithm and environment once kept only the
+    last PPO run)."""
+    from rlbench.config import algorithms
+
+    order = {name: i for i, name in enumerate(algorithms())}
+    label = lambda algo: algorithms()[algo].label if algo in order else algo
     lines = ["| env | comparison | P(X > Y) [95% CI] |", "|---|---|---:|"]
     for x in runs:
-        if x["summary"]["algo"] != "sac":
-            continue
-        env = x["summary"]["env"]
+        ax, env = x["summary"]["algo"], x["summary"]["env"]
         for y in runs:
-            if y["summary"]["algo"] in ("ppo", "ppo_base") and y["summary"]["env"] == env:
-                fx, fy = _finite(x["final"]), _finite(y["final"])
-                if not (fx.size and fy.size):
-                    continue
-                p, lo, hi = stats.probability_of_improvement_ci(fx, fy)
-                lines.append(
-                    f"| {env} | SAC ({name(x)}) > {y['summary']['algo']} ({name(y)}) | "
-                    f"{p:.2f} [{lo:.2f}, {hi:.2f}] |"
-                )
-    return "\n".join(lines) if len(lines) > 2 else "No environment has both SAC and PPO runs."
+            ay = y["summary"]["algo"]
+            if y["summary"]["env"] != env or order.get(ay, -1) >= order.get(ax, -1):
+                continue
+            fx, fy = _finite(x["final"]), _finite(y["final"])
+            if not (fx.size and fy.size):
+                continue
+            p, lo, hi = stats.probability_of_improvement_ci(fx, fy)
+            lines.append(
+                f"| {env} | {label(ax)} ({name(x)}) > {ay} ({name(y)}) | "
+                f"{p:.2f} [{lo:.2f}, {hi:.2f}] |"
+            )
+    return "\n".join(lines) if len(lines) > 2 else "No environment has runs of two algorithms."
 
 
 def cost(runs: list[dict]) -> str:

@@ -102,12 +102,16 @@ def make_plan(own: dict, extra: list[str]) -> Plan:
     runs, used = {}, set()
     for label, base in spec["runs"].items():
         overrides = [*base, f"seeds={seeds}"]
+        try:
+            options = _algo_options(overrides)
+        except cli.CommandLineError as e:
+            raise cli.CommandLineError(f"run {label}: {e}") from None
         for o in extra:
+            if not fits(o, options):
+                continue  # an option of another algorithm
             try:
                 cli.build([*overrides, o])
             except cli.CommandLineError as e:
-                if "is not an option" in str(e):
-                    continue  # an option of the other algorithm
                 raise cli.CommandLineError(f"run {label}: {e}") from None
             overrides.append(o)
             used.add(o)
@@ -125,6 +129,26 @@ def make_plan(own: dict, extra: list[str]) -> Plan:
         _optional_int(own.get("per_device", spec.get("per_device"))),
         str(own.get("robustness", spec.get("robustness", False))).lower() == "true",
     )
+
+
+def _algo_options(overrides: list[str]) -> set[str]:
+    """The option names of the algorithm a run's overrides choose (its config record's fields)."""
+    import dataclasses
+
+    from rlbench.config import algorithms
+
+    run_cfg, _, _ = cli.build(overrides)
+    return {f.name for f in dataclasses.fields(algorithms()[run_cfg.algo].config)}
+
+
+def fits(override: str, options: set[str]) -> bool:
+    """Whether a command-line override applies to a run whose algorithm has ``options``: an
+    ``algo.X`` or ``sweep.algo.X`` where X is one of them; every other key applies to all runs."""
+    key = override.split("=", 1)[0].lstrip("+~")
+    for prefix in ("algo.", "sweep.algo."):
+        if key.startswith(prefix):
+            return key[len(prefix) :].split(".")[0] in options
+    return True
 
 
 def _optional_int(value) -> int | None:
