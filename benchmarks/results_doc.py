@@ -394,6 +394,63 @@ def study_section() -> list[str]:
     return lines
 
 
+ROBUSTNESS = "robustness_cpu"  # rlbench.robustness --out of the committed runs
+ROBUSTNESS_CHECK = "robustness_gymnasium_cpu.json"  # benchmarks/robustness_gymnasium.py
+
+
+def robustness_section() -> list[str]:
+    """The committed runs' robustness (``python -m rlbench.robustness ... --out``): a figure per
+    environment, a row per run and perturbation, and the Gymnasium replays of some settings."""
+    path = os.path.join(RESULTS, ROBUSTNESS, "robustness.json")
+    if not os.path.exists(path):
+        return []
+    records = _read(path)["runs"]
+    lines = [
+        "## Robustness to perturbed physics",
+        "",
+        "Each seed's final policy on bodies perturbed one way at a time, 10 deterministic MJX "
+        "episodes per seed and setting, mean over seeds of each seed's mean return "
+        f"([methods](methods.md#robustness-to-perturbed-physics); records in "
+        f"[{ROBUSTNESS}/](../benchmarks/results/{ROBUSTNESS}/), each run's in its directory).",
+        "",
+    ]
+    for env in dict.fromkeys(r["env"] for r in records):
+        lines += [
+            f"![robustness on {env}](../benchmarks/results/{ROBUSTNESS}/robustness_{env}.png)",
+            "",
+        ]
+    lines += ["| run | algo | env | perturbation | values | returns |", "|---|---|---|---|---|---|"]
+    for r in records:
+        rel = os.path.relpath(os.path.join(ROOT, r["run"]), RESULTS)
+        for kind, rows in r["curves"].items():
+            values = " / ".join(f"{x['value']:g}" for x in rows)
+            rets = " / ".join("-" if x["mean"] is None else f"{x['mean']:,.0f}" for x in rows)
+            lines.append(
+                f"| [{rel}](../benchmarks/results/{rel}/) | {r['algo']} | {r['env']} | {kind} "
+                f"| {values} | {rets} |"
+            )
+    check = os.path.join(RESULTS, ROBUSTNESS_CHECK)
+    if os.path.exists(check):
+        lines += [
+            "",
+            "The same policies on the same perturbed bodies in Gymnasium's own environment on CPU "
+            f"MuJoCo ([{ROBUSTNESS_CHECK}](../benchmarks/results/{ROBUSTNESS_CHECK}); the model's "
+            "own solver where the runs capped it):",
+            "",
+            "| run | setting | MJX | Gymnasium (episodes per seed) |",
+            "|---|---|---:|---:|",
+        ]
+        for r in _read(check)["runs"]:
+            rel = os.path.relpath(os.path.join(ROOT, r["run"]), RESULTS)
+            for x in r["rows"]:
+                setting = "nominal" if x["kind"] == "nominal" else f"{x['kind']} {x['value']:g}"
+                lines.append(
+                    f"| {rel} | {setting} | {x['mjx_mean']:,.0f} | "
+                    f"{x['gymnasium_mean']:,.0f} ({r['episodes']}) |"
+                )
+    return [*lines, ""]
+
+
 def render() -> str:
     return "\n".join(
         [
@@ -407,6 +464,7 @@ def render() -> str:
             "",
             *sac_hopper_section(),
             "",
+            *robustness_section(),
             "## Benchmark records",
             "",
             "Speed and scaling measurements; each file names its card, versions, commit and "

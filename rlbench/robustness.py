@@ -2,7 +2,7 @@
 (``rlbench-robustness`` once installed). What is perturbed, and how, is ``DEFINITIONS``.
 
 Writes ``<RUN>/robustness.json`` per run, and with ``--out``: ``robustness.json`` (every run),
-``robustness.md`` (a table per perturbation) and ``robustness.png`` (return against each
+``robustness.md`` (a table per perturbation) and ``robustness_<env>.png`` (return against each
 perturbation, one line per run, mean over seeds with a 95% bootstrap interval).
 """
 
@@ -278,8 +278,11 @@ def evaluate_runs(
         results.write_json(os.path.join(out, RESULT_FILE), {"runs": records})
         text = "# Robustness to perturbed physics\n\n" + table(records)
         results.atomic_write(os.path.join(out, "robustness.md"), text)
-        draw(records, os.path.join(out, "robustness.png"))
-        say(f"wrote {os.path.join(out, 'robustness.md')} and robustness.png")
+        for env in dict.fromkeys(r["env"] for r in records):
+            draw(
+                [r for r in records if r["env"] == env], os.path.join(out, f"robustness_{env}.png")
+            )
+        say(f"wrote {os.path.join(out, 'robustness.md')} and a figure per environment")
     return records
 
 

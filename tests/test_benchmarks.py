@@ -105,6 +105,7 @@ def test_driver_refuses_a_bad_plan_naming_the_step(tmp_path):
         "suite",
         "sac_hopper",
         "fast_sac",
+        "sweep_cost",
     ],
 )
 def test_every_plan_composes(plan):

@@ -88,7 +88,7 @@ def test_the_record_table_and_figure_hold_every_setting(evaluated):
     assert json.load(open(os.path.join(d, "robustness.json")))["curves"] == rec["curves"]
     text = open(os.path.join(out, "robustness.md")).read()
     assert "## actuator_gain" in text and "ppo_hopper" in text
-    assert os.path.getsize(os.path.join(out, "robustness.png")) > 1000
+    assert os.path.getsize(os.path.join(out, "robustness_hopper.png")) > 1000
 
 
 def test_bad_input_is_refused_in_one_line(tmp_path, capsys):
