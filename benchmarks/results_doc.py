@@ -419,7 +419,40 @@ def robustness_section() -> list[str]:
             f"![robustness on {env}](../benchmarks/results/{ROBUSTNESS}/robustness_{env}.png)",
             "",
         ]
-    lines += ["| run | algo | env | perturbation | values | returns |", "|---|---|---|---|---|---|"]
+    lines += [
+        "Share of the nominal return kept, averaged over the four physical perturbations (mass, "
+        "friction, actuator gain, gravity) at each distance from nominal, and under observation "
+        "noise:",
+        "",
+        "| run | algo | env | nominal | kept at x0.75 and x1.25 | kept at x0.5 and x1.5 | "
+        "kept at noise 0.01 / 0.03 / 0.1 |",
+        "|---|---|---|---:|---:|---:|---:|",
+    ]
+    for r in records:
+        rel = os.path.relpath(os.path.join(ROOT, r["run"]), RESULTS)
+        nominal = next(x["mean"] for x in r["curves"]["mass"] if x["value"] == 1.0)
+
+        def kept(values, r=r, nominal=nominal):
+            shares = [
+                x["mean"] / nominal
+                for kind in ("mass", "friction", "actuator_gain", "gravity")
+                for x in r["curves"][kind]
+                if x["value"] in values
+            ]
+            return sum(shares) / len(shares)
+
+        noise = " / ".join(
+            f"{x['mean'] / nominal:.0%}" for x in r["curves"]["obs_noise"] if x["value"] > 0
+        )
+        lines.append(
+            f"| {rel} | {r['algo']} | {r['env']} | {nominal:,.0f} | {kept((0.75, 1.25)):.0%} | "
+            f"{kept((0.5, 1.5)):.0%} | {noise} |"
+        )
+    lines += [
+        "",
+        "| run | algo | env | perturbation | values | returns |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in records:
         rel = os.path.relpath(os.path.join(ROOT, r["run"]), RESULTS)
         for kind, rows in r["curves"].items():
