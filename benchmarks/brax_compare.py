@@ -186,13 +186,13 @@ def chunk_length(iterations: int, chunks: int) -> int:
 def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dict:
     import jax
 
-    from rlbench import envs, training
-    from rlbench.algos import module_for
-    from rlbench.parallel import over_seeds, seed_keys
+    from rlbench.programs import Programs
     from rlbench.results import final_returns
 
     run_cfg, cfg = compose([*overrides, "seeds=1", f"total_steps={steps}"])
-    env = envs.from_config(run_cfg.env)
+    t0 = time.perf_counter()
+    programs = Programs.of(run_cfg, cfg)  # a run's own programs (rlbench.programs)
+    env = programs.env
     if algo == "sac":
         from rlbench.algos.sac_learner import target_entropy
 
@@ -203,17 +203,15 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
                 f" SAC aims at -0.5 x the action dimension, {-0.5 * env.action_size} for"
                 f" {run_cfg.env.name}; pass that override"
             )
-    mod = module_for(run_cfg.algo)
     iters = cfg.num_iterations
     per_chunk = chunk_length(iters, chunks)
-    t0 = time.perf_counter()
-    state = jax.jit(over_seeds(lambda k: mod.init(cfg, env, k)))(seed_keys(0, 1))
-    fn = jax.jit(over_seeds(training.make_chunk(mod, cfg, env, per_chunk)), donate_argnums=0)
+    state = programs.init()
     chunk_times, metrics, done = [], [], 0
     while done + per_chunk <= iters:
-        t = time.perf_counter()
-        state, m = fn(state, done)
-        metrics.append(jax.tree.map(lambda x: jax.device_get(x), jax.block_until_ready(m)))
+        t = time.perf_counter()  # the first chunk includes its compile, as Brax's first does
+        programs.compile_chunk(per_chunk, state)
+        state, m = programs.run_chunk(state, done, per_chunk)
+        metrics.append(jax.tree.map(lambda x: jax.device_get(x), m))
         chunk_times.append(time.perf_counter() - t)
         done += per_chunk
     total = time.perf_counter() - t0

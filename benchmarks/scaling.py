@@ -35,28 +35,17 @@ from benchmarks.seeds import NO_EVAL, PRESETS  # noqa: E402
 def measure(label: str, devices: int, seeds: int, iterations: int, repeats: int) -> dict:
     import jax
 
-    from rlbench import envs, training
-    from rlbench.algos import module_for
-    from rlbench.parallel import SeedSharding, over_seeds, seed_keys
+    from rlbench.programs import Programs
 
-    run_cfg, cfg = compose([*PRESETS[label], f"seeds={seeds}", NO_EVAL])
-    env = envs.from_config(run_cfg.env)
-    mod = module_for(run_cfg.algo)
-    placement = SeedSharding.create(devices, seeds)
-    start = mod.first_learning_iteration(cfg)
-    init = placement.jit(over_seeds(lambda k: mod.init(cfg, env, k)))
-    keys = placement.put(seed_keys(0, seeds))
-    chunk = placement.jit(
-        over_seeds(training.make_chunk(mod, cfg, env, iterations)), num_shared=1, donate=True
-    )
-    t0 = time.perf_counter()
-    compiled = chunk.lower(init(keys), start).compile()
-    compile_s = time.perf_counter() - t0
+    run_cfg, cfg = compose([*PRESETS[label], f"seeds={seeds}", f"devices={devices}", NO_EVAL])
+    programs = Programs.of(run_cfg, cfg)  # a run's own programs, its seeds over ``devices``
+    start = programs.algo.first_learning_iteration(cfg)
+    compile_s = programs.compile_chunk(iterations, programs.state_like())
     times = []
     for _ in range(repeats):
-        state = jax.block_until_ready(init(keys))
+        state = jax.block_until_ready(programs.init())
         t0 = time.perf_counter()
-        jax.block_until_ready(compiled(state, start))
+        programs.run_chunk(state, start, iterations)
         times.append(time.perf_counter() - t0)
     run_s = statistics.median(times)
     return {

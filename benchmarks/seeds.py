@@ -18,7 +18,6 @@ import json
 import os
 import statistics
 import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict
 from functools import partial
@@ -98,28 +97,17 @@ PRESETS = {
 
 def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
     """-> (compiled chunk, fresh-state maker, env steps per seed, compile s, bytes). `extra`:
-    hydra overrides applied after the preset's (``--overrides``)."""
-    import jax
-
-    from rlbench import envs, training
-    from rlbench.algos import module_for
-    from rlbench.parallel import over_seeds, seed_keys
+    hydra overrides applied after the preset's (``--overrides``). The programs are a run's own
+    (``rlbench.programs``)."""
+    from rlbench.programs import Programs
 
     run_cfg, algo_cfg = compose([*PRESETS[label], *extra, f"seeds={seeds}", NO_EVAL])
-    env = envs.from_config(run_cfg.env)
-    mod = module_for(run_cfg.algo)
-    start = mod.first_learning_iteration(algo_cfg)
-    init = jax.jit(over_seeds(lambda k: mod.init(algo_cfg, env, k)))
-    keys = seed_keys(run_cfg.seed, seeds)
-    shape = jax.eval_shape(init, keys)
-    chunk = jax.jit(
-        over_seeds(training.make_chunk(mod, algo_cfg, env, iterations)), donate_argnums=0
-    )
-    t0 = time.perf_counter()
-    compiled = chunk.lower(shape, start).compile()
-    compile_s = time.perf_counter() - t0
+    programs = Programs.of(run_cfg, algo_cfg)
+    start = programs.algo.first_learning_iteration(algo_cfg)
+    compile_s = programs.compile_chunk(iterations, programs.state_like())
+    compiled = programs.compiled_chunk(iterations)
     steps = iterations * algo_cfg.steps_per_iteration
-    return compiled, (lambda: (init(keys), start)), steps, compile_s, program_bytes(compiled)
+    return compiled, (lambda: (programs.init(), start)), steps, compile_s, program_bytes(compiled)
 
 
 def main(argv=None):

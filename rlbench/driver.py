@@ -75,45 +75,29 @@ def stop_requests(say):
 
 
 class Chunks:
-    """One compiled program per chunk length (every chunk but perhaps the last has the same
-    length), compiled ahead of its first call with its seconds added to ``wall``."""
+    """The run's chunk programs (``programs.Programs``: one per chunk length; every chunk but
+    perhaps the last has the same length), each compiled ahead of its first call with its
+    seconds added to ``wall`` and the console told."""
 
-    def __init__(self, placement, algo, algo_cfg, env, wall: dict, console, values=None):
-        from rlbench import sweep
-        from rlbench.parallel import over_seeds
-
-        swept = values is not None
-        self._jit = lambda n: placement.jit(
-            over_seeds(sweep.chunk_fn(algo, algo_cfg, env, n, swept), batched=1 + swept),
-            num_shared=1,
-            donate=True,
-            batched=1 + swept,
-        )
-        self._values = () if values is None else (values,)  # a swept run's trial values
-        self._compiled = {}
+    def __init__(self, programs, wall: dict, console):
+        self._programs = programs
         self._wall = wall
         self._console = console
 
     def compile(self, state, n: int):
-        if n not in self._compiled:
-            t0 = time.perf_counter()
+        if not self._programs.has_chunk(n):
             self._console.compiling()
-            lowered = self._jit(n).lower(state, *self._values, 0)
-            self._compiled[n] = wait_for(lowered.compile, on_wait=self._console.compiling)
-            spent = time.perf_counter() - t0
+            spent = self._programs.compile_chunk(n, state, on_wait=self._console.compiling)
             self._wall["compile_seconds"] += spent
             self._console.compiled(spent)
 
     def __call__(self, state, start: int, n: int):
         """Run iterations ``start .. start + n`` -> (state, host metrics ``[seed, n]``, seconds)."""
-        import jax
-
         from rlbench.parallel import to_host
 
         self.compile(state, n)
         t0 = time.perf_counter()
-        run = self._compiled[n]
-        state, m = wait_for(lambda: jax.block_until_ready(run(state, *self._values, start)))
+        state, m = self._programs.run_chunk(state, start, n)
         return state, to_host(m), time.perf_counter() - t0
 
 
@@ -185,10 +169,10 @@ def execute(
 
 
 def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared) -> dict:
-    import jax
 
     from rlbench import provenance, sweep
-    from rlbench.parallel import is_main_process, over_seeds
+    from rlbench.parallel import is_main_process
+    from rlbench.programs import Programs
 
     placement, algo, env = prepared.placement, prepared.algo, prepared.env
     main_process = is_main_process()
@@ -196,14 +180,11 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
     device["device_kind"] = placement.mesh.devices.flat[0].device_kind
     console.header(run_cfg, algo_cfg, device, run_dir)
     config_text = results.config_yaml(config_dict(run_cfg, algo_cfg))
-    keys, values = sweep.trial_keys(run_cfg), sweep.trial_values(run_cfg)
-    trial_inputs = (keys,) if values is None else (keys, values)
-    init_trial = sweep.init_fn(algo, algo_cfg, env, values is not None)
-    batched = len(trial_inputs)
+    programs = Programs(placement, algo, algo_cfg, env, run_cfg, wait=wait_for)
     ckpt_dir = os.path.join(run_dir, "checkpoint")
     record = RunRecord({}, 0, {"compile_seconds": 0.0, "run_seconds": 0.0})
     if resume and checkpoint.exists(ckpt_dir):
-        like = jax.eval_shape(over_seeds(init_trial, batched), *trial_inputs)
+        like = programs.state_like()
         checkpoint.check(ckpt_dir, like, _without_total(config_text))
         state, record.metrics, record.start, record.wall = checkpoint.restore(ckpt_dir, like)
         state = placement.put(state)
@@ -213,12 +194,8 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
             console.line("no checkpoint yet: starting from the beginning")
         if main_process and not resume:
             results.write_config(run_dir, config_text, command)
-        init = placement.jit(over_seeds(init_trial, batched), batched=batched)
-        placed = placement.put(trial_inputs)
-        lowered = init.lower(*placed)
-        state = wait_for(lambda: lowered.compile()(*placed))
-    placed_values = None if values is None else placement.put(values)
-    chunks = Chunks(placement, algo, algo_cfg, env, record.wall, console, placed_values)
+        state = programs.init()
+    chunks = Chunks(programs, record.wall, console)
     sinks = Sinks(run_dir, run_cfg, algo, main_process, _without_total(config_text), console)
     try:
         train_chunks(state, record, chunks, sinks, flag, run_cfg, algo_cfg)

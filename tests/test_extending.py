@@ -118,3 +118,24 @@ def test_a_plugin_that_does_not_import_is_refused_in_one_line(tmp_path):
     )
     last = out.stderr.strip().splitlines()[-1]
     assert out.returncode != 0 and "RLBENCH_ALGORITHMS" in last and "no_such_package" in last
+
+
+def test_a_registered_algorithm_sweeps_the_fields_it_declares(tmp_path):
+    """TD3's record declares SWEEPABLE: its fields sweep beside the seeds, others are refused."""
+    code = (
+        "from rlbench import cli\n"
+        "r = cli.build(['algo=td3', 'env=pointmass', 'seeds=3', 'sweep.algo.tau=[0.01,0.02]'])[0]\n"
+        "print(r.trials)\n"
+        "try:\n"
+        "    cli.build(['algo=td3', 'env=pointmass', 'sweep.algo.policy_delay=[1,2]'])\n"
+        "except cli.CommandLineError as e:\n"
+        "    print(e)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, env=_env(), capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    lines = [ln for ln in out.stdout.strip().splitlines() if "warp" not in ln]  # MJX's notice
+    assert lines[0] == "6"
+    assert lines[1].startswith("sweep.algo.policy_delay: policy_delay shapes the program")
+    assert "sweepable for algo=td3: ['learning_rate', 'gamma', 'tau'" in lines[1]

@@ -30,6 +30,8 @@ class TD3Config(OffPolicySchedule):
     """TD3 with target policy smoothing and delayed actor updates."""
 
     PREFIX = "algo."
+    # what sweep.algo.FIELD=[...] may batch beside the seeds: no array shape or branch uses them
+    SWEEPABLE = ("learning_rate", "gamma", "tau", "exploration_noise", "policy_noise", "noise_clip")
     total_steps: int = 1_000_000  # environment steps per seed
     num_envs: int = 1  # parallel environments per seed
     learning_rate: float = 3e-4  # Adam step size of actor and critics
