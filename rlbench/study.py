@@ -136,8 +136,8 @@ def make_jobs(plan: Plan, built: dict, study_dir: str) -> list:
                     label=f"{label} robustness",
                     done=lambda d=run_dir: os.path.exists(os.path.join(d, "robustness.json")),
                     after=(f"{label}/train",),
-                    pool="host",
-                    env={"JAX_PLATFORMS": "cpu"},
+                    # MJX episodes by the thousand: the device's work, in a training slot freed
+                    pool="device",
                     skip_reason=lambda d=run_dir: _diverged(d),
                     log=os.path.join(logs, f"{label}.robustness.log"),
                 )
