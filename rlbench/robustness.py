@@ -1,5 +1,6 @@
 """Robustness to perturbed physics: ``python -m rlbench.robustness RUN_DIR... [--out DIR]``
-(``rlbench-robustness`` once installed). What is perturbed, and how, is ``DEFINITIONS``.
+(``rlbench-robustness`` once installed). What is perturbed, and how: ``DEFINITIONS`` (also in
+``--help`` and in every record).
 
 Writes ``<RUN>/robustness.json`` per run, and with ``--out``: ``robustness.json`` (every run),
 ``robustness.md`` (a table per perturbation) and ``robustness_<env>.png`` (return against each
@@ -28,7 +29,8 @@ actuator_gain (every actuator's gain, the force per unit of control, times the f
 added to every observation the policy acts on; the environment's state, rewards and
 terminations are untouched). Each seed's episodes start from the same random initial states
 under every perturbation, so differences between settings are the perturbation's; at the
-nominal setting the returns are the plain evaluation's (rlbench.evaluate's MJX returns). A
+nominal setting the returns are the plain evaluation's (rlbench.evaluate's MJX returns, to
+float32 rounding). A
 run's value at a setting is the mean over seeds of each seed's mean episode return, with a 95%
 bootstrap interval over seeds."""
 
@@ -299,7 +301,9 @@ def _floats(text: str, name: str) -> tuple:
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p = argparse.ArgumentParser(
+        description=f"{__doc__}\n{DEFINITIONS}", formatter_class=argparse.RawTextHelpFormatter
+    )
     p.add_argument("runs", nargs="+", help="run directories (rlbench.run's layout)")
     p.add_argument("--out", default=None, help="folder for robustness.md/.png/.json of all runs")
     p.add_argument("--episodes", type=int, default=10, help="episodes per seed and setting")
