@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import glob
-import json
 import os
 import sys
 
@@ -48,20 +47,22 @@ def run_dirs() -> list[str]:
 
 
 def _read(path: str):
-    with open(path) as f:
-        return json.load(f)
+    from rlbench import results
+
+    return results.read_json(path)
 
 
 def _config(run_dir: str) -> dict:
-    import yaml
+    from rlbench import results
 
-    with open(os.path.join(run_dir, "config.yaml")) as f:
-        return yaml.safe_load(f)
+    return results.read_config(run_dir)
 
 
 def _form(cfg: dict) -> str:
+    """Environments x what each vectorised step feeds: updates of a batch (a replay-buffer
+    learner's record has updates_per_step) or rollout steps."""
     a = cfg["algo"]
-    if a["name"] == "sac":
+    if "updates_per_step" in a:
         return f"{a['num_envs']} x {a['updates_per_step']} of {a['batch_size']}"
     return f"{a['num_envs']} x {a['rollout_steps']}"
 
