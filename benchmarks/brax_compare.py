@@ -190,7 +190,6 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
     from rlbench.results import final_returns
 
     run_cfg, cfg = compose([*overrides, "seeds=1", f"total_steps={steps}"])
-    t0 = time.perf_counter()
     programs = Programs.of(run_cfg, cfg)  # a run's own programs (rlbench.programs)
     env = programs.env
     if algo == "sac":
@@ -205,6 +204,7 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
             )
     iters = cfg.num_iterations
     per_chunk = chunk_length(iters, chunks)
+    t0 = time.perf_counter()
     state = programs.init()
     chunk_times, metrics, done = [], [], 0
     while done + per_chunk <= iters:

@@ -39,33 +39,21 @@ def perturb_mj(model, kind: str, value: float) -> None:
 
 
 def play(run, s: int, kind: str, value: float, episodes: int, seed: int) -> list[float]:
-    """Seed ``s``'s policy for ``episodes`` Gymnasium episodes on the perturbed body."""
-    import gymnasium as gym
-    import jax
-    import jax.numpy as jnp
+    """Seed ``s``'s policy for ``episodes`` Gymnasium episodes on the perturbed body (the
+    Gymnasium check's own episodes, ``rlbench.evaluate.play_seed``)."""
+    from rlbench.evaluate import play_seed
 
-    from rlbench import envs
-
-    act = jax.jit(lambda p, obs: run.act(p, obs[None])[0])
-    p = jax.tree.map(lambda x: x[s], run.policy)
-    g = gym.make(envs.GYMNASIUM_IDS[run.run_cfg.env.name])
-    perturb_mj(g.unwrapped.model, kind, value)
-    noise = value if kind == "obs_noise" else 0.0
     rng = np.random.default_rng(seed + s)
-    out = []
-    for e in range(episodes):
-        obs, _ = g.reset(seed=seed + 1000 * s + e)
-        total, done, t = 0.0, False, 0
-        while not done:
-            seen = obs + noise * rng.standard_normal(obs.shape)
-            action = np.asarray(act(p, jnp.asarray(seen, jnp.float32)), np.float64)
-            obs, reward, terminated, truncated, _ = g.step(action)
-            total += float(reward)
-            t += 1
-            done = terminated or truncated or t >= run.run_cfg.env.episode_length
-        out.append(total)
-    g.close()
-    return out
+    noise = value if kind == "obs_noise" else 0.0
+    returns, _, _ = play_seed(
+        run,
+        s,
+        episodes,
+        seed,
+        perturb=lambda model: perturb_mj(model, kind, value),
+        observe=lambda obs: obs + noise * rng.standard_normal(obs.shape),
+    )
+    return returns.tolist()
 
 
 def main(argv=None) -> None:

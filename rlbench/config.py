@@ -384,7 +384,9 @@ class Sweep:
 
     @property
     def size(self) -> int:
-        return len(self.combinations)
+        import math
+
+        return math.prod(len(v) for v in self.values)
 
     def as_dict(self) -> dict:
         """As config.yaml keeps it: ``{"algo": {FIELD: [values]}}``, {} without a sweep."""

@@ -169,7 +169,6 @@ def execute(
 
 
 def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepared) -> dict:
-
     from rlbench import provenance, sweep
     from rlbench.parallel import is_main_process
     from rlbench.programs import Programs

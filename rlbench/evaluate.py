@@ -187,9 +187,11 @@ def gymnasium_returns(run: LoadedRun, episodes: int = 10, seed: int = 12345, say
     return returns, lengths, out
 
 
-def play_seed(run: LoadedRun, s: int, episodes: int, seed: int):
+def play_seed(run: LoadedRun, s: int, episodes: int, seed: int, perturb=None, observe=None):
     """Seed ``s``'s final policy for ``episodes`` Gymnasium episodes (reset seeds
-    ``seed + 1000 s + e``): (returns [E], lengths [E], its first episode's records)."""
+    ``seed + 1000 s + e``): (returns [E], lengths [E], its first episode's records).
+    ``perturb(model)`` changes the environment's ``mjModel`` in place first, and the policy acts
+    on ``observe(obs)`` where given (``benchmarks/robustness_gymnasium.py``)."""
     import gymnasium as gym
     import jax
     import jax.numpy as jnp
@@ -200,6 +202,8 @@ def play_seed(run: LoadedRun, s: int, episodes: int, seed: int):
     limit = run.run_cfg.env.episode_length
     p = jax.tree.map(lambda x: x[s], run.policy)
     g = gym.make(envs.GYMNASIUM_IDS[run.run_cfg.env.name])
+    if perturb is not None:
+        perturb(g.unwrapped.model)
     returns, lengths, first = np.zeros(episodes), np.zeros(episodes, int), None
     for e in range(episodes):
         obs, _ = g.reset(seed=seed + 1000 * s + e)
@@ -209,7 +213,8 @@ def play_seed(run: LoadedRun, s: int, episodes: int, seed: int):
             data = g.unwrapped.data
             rec["qpos"].append(data.qpos.copy())
             rec["qvel"].append(data.qvel.copy())
-            action = np.asarray(act(p, jnp.asarray(obs, jnp.float32)), np.float64)
+            seen = obs if observe is None else observe(obs)
+            action = np.asarray(act(p, jnp.asarray(seen, jnp.float32)), np.float64)
             obs, reward, terminated, truncated, info = g.step(action)
             rec["x_velocity"].append(info.get("x_velocity", 0.0))
             rec["torso_angle"].append(g.unwrapped.data.qpos[2])
