@@ -35,7 +35,7 @@ import json
 import os
 import sys
 import time
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -139,15 +139,52 @@ def _activation(name: str):
     return {"relu": nn.relu, "silu": nn.swish, "tanh": nn.tanh, "elu": nn.elu}[name]
 
 
+def check_sac_temperature(run_cfg, cfg, env) -> None:
+    """Brax's SAC aims its temperature at -0.5 x the action dimension: the rlbench side must too."""
+    from rlbench.algos.sac_learner import target_entropy
+
+    aimed = target_entropy(cfg, env.action_size)  # null in the config means -action_size
+    if aimed != -0.5 * env.action_size:
+        raise SystemExit(
+            f"algo.target_entropy={cfg.target_entropy} (an entropy target of {aimed}): Brax's"
+            f" SAC aims at -0.5 x the action dimension, {-0.5 * env.action_size} for"
+            f" {run_cfg.env.name}; pass that override"
+        )
+
+
+@dataclass(frozen=True)
+class Counterpart:
+    """Brax's trainer of an rlbench algorithm: its module, the keyword arguments that match an
+    rlbench config (``(cfg, episode_length, steps) -> dict``) and a check of what cannot be
+    matched by arguments (``(run_cfg, cfg, env)``, raising SystemExit), run before training."""
+
+    trainer: str
+    kwargs: object
+    check: object = None
+
+
+# the trainers Brax 0.14.2 has, by the rlbench algorithm each is matched to
+COUNTERPARTS = {
+    "ppo": Counterpart("brax.training.agents.ppo.train", brax_ppo_kwargs),
+    "sac": Counterpart("brax.training.agents.sac.train", brax_sac_kwargs, check_sac_temperature),
+}
+
+
+def counterpart(algo: str) -> Counterpart:
+    if algo not in COUNTERPARTS:
+        raise SystemExit(
+            f"brax_compare.py: algo={algo} has no Brax trainer to compare with;"
+            f" those with one: {sorted(COUNTERPARTS)}"
+        )
+    return COUNTERPARTS[algo]
+
+
 def run_brax(algo: str, cfg, env, episode_length: int, steps: int, num_evals: int) -> dict:
-    if algo == "sac":
-        from brax.training.agents.sac import train as brax_train
+    import importlib
 
-        kwargs = brax_sac_kwargs(cfg, episode_length, steps)
-    else:
-        from brax.training.agents.ppo import train as brax_train
-
-        kwargs = brax_ppo_kwargs(cfg, episode_length, steps)
+    match = counterpart(algo)
+    brax_train = importlib.import_module(match.trainer)
+    kwargs = match.kwargs(cfg, episode_length, steps)
     stamps = []
 
     def progress(step, metrics):
@@ -192,16 +229,9 @@ def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dic
     run_cfg, cfg = compose([*overrides, "seeds=1", f"total_steps={steps}"])
     programs = Programs.of(run_cfg, cfg)  # a run's own programs (rlbench.programs)
     env = programs.env
-    if algo == "sac":
-        from rlbench.algos.sac_learner import target_entropy
-
-        aimed = target_entropy(cfg, env.action_size)  # null in the config means -action_size
-        if aimed != -0.5 * env.action_size:
-            raise SystemExit(
-                f"algo.target_entropy={cfg.target_entropy} (an entropy target of {aimed}): Brax's"
-                f" SAC aims at -0.5 x the action dimension, {-0.5 * env.action_size} for"
-                f" {run_cfg.env.name}; pass that override"
-            )
+    check = counterpart(algo).check
+    if check is not None:
+        check(run_cfg, cfg, env)
     iters = cfg.num_iterations
     per_chunk = chunk_length(iters, chunks)
     t0 = time.perf_counter()

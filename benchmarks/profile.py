@@ -52,17 +52,18 @@ def _acc(tree):
 
 @dataclass(frozen=True)
 class SacProbe:
-    """What every SAC phase below reads besides its (state, acc) carry: the config, the
-    environment, the algorithm's own networks and optimiser, and the one-Q critic of the ablation.
-    Each phase is a one-seed step (probe, state, acc) -> (state, acc); ``acc`` is a float32 scalar
-    running sum of the phase's outputs, so XLA cannot drop the work."""
+    """What every SAC phase below reads besides its (state, acc) carry: the algorithm's own
+    spec (config, networks, optimisers), the environment, and the one-Q critic of the
+    ablation. Each phase is a one-seed step (probe, state, acc) -> (state, acc); ``acc`` is a
+    float32 scalar running sum of the phase's outputs, so XLA cannot drop the work."""
 
-    cfg: object
+    sp: object
     env: object
-    actor: object
-    critic: object
     single: object
-    tx: object
+
+    @property
+    def cfg(self):
+        return self.sp.cfg
 
     @property
     def a_size(self) -> int:
@@ -100,7 +101,9 @@ def _sac_acting(p: SacProbe, state, acc):
     from rlbench.algos import sac_learner
 
     state, k = _keyed(state)
-    a, lp = sac_learner.sample_action(p.actor, state.learner.actor_params, state.env_state.obs, k)
+    a, lp = sac_learner.sample_action(
+        p.sp.actor, state.learner.actor_params, state.env_state.obs, k
+    )
     return state, acc + a.sum() + lp.sum()
 
 
@@ -130,25 +133,20 @@ def _sac_critic_update(p: SacProbe, state, acc):
     from rlbench.algos import sac_learner
 
     state, k = _keyed(state)
-    learner, m = sac_learner.critic_step(p.cfg, p.a_size, state.learner, _batch_of(p, state), k)
+    learner, m = sac_learner.critic_step(p.sp, state.learner, _batch_of(p, state), k)
     return state.replace(learner=learner), acc + m["critic_loss"]
 
 
 def _single_q_loss(p: SacProbe, state, params, batch, key):
-    """The ablation's soft Bellman loss (scalar) with one Q network and its target copy."""
+    """The ablation's soft Bellman loss (scalar) with one Q network and its target copy: the
+    algorithm's own target (``sac_learner.soft_target``) of one critic instead of two."""
     import jax
     import jax.numpy as jnp
 
     from rlbench.algos import sac_learner
 
-    cfg, learner = p.cfg, state.learner
-    next_a, next_lp = sac_learner.sample_action(
-        p.actor, learner.actor_params, batch["next_obs"], key
-    )
-    nq = p.single.apply(params["target"], batch["next_obs"], next_a)[0]
-    target = batch["reward"] + cfg.gamma * (1 - batch["terminated"]) * (
-        nq - jnp.exp(learner.log_alpha) * next_lp
-    )
+    target_q = partial(p.single.apply, params["target"])
+    target = sac_learner.soft_target(p.sp, target_q, state.learner, batch, key)
     q = p.single.apply(params["online"], batch["obs"], batch["action"])[0]
     return jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)))
 
@@ -165,7 +163,7 @@ def _sac_single_critic_update(p: SacProbe, carry, acc):
         params, _batch_of(p, state), k
     )
     grads = {"online": grads["online"], "target": jax.tree.map(jnp.zeros_like, grads["target"])}
-    updates, opt = p.tx.update(grads, opt, params)
+    updates, opt = p.sp.tx.update(grads, opt, params)
     return (state, optax.apply_updates(params, updates), opt), acc + loss
 
 
@@ -174,8 +172,8 @@ def _no_entropy_actor_loss(p: SacProbe, params, state, obs, key):
     term and no log-probability; (loss, [B] zeros) like ``sac.actor_loss``."""
     import jax.numpy as jnp
 
-    mean, _ = p.actor.apply(params, obs)
-    q = p.critic.apply(state.learner.critic_params, obs, jnp.tanh(mean))
+    mean, _ = p.sp.actor.apply(params, obs)
+    q = p.sp.critic.apply(state.learner.critic_params, obs, jnp.tanh(mean))
     return -jnp.min(q, axis=0).mean(), jnp.zeros(obs.shape[0])
 
 
@@ -191,13 +189,13 @@ def _sac_actor_update(p: SacProbe, state, acc, entropy=True):
     obs = _batch_of(p, state)["obs"]
     learner = state.learner
     if entropy:
-        learner, _, m = sac_learner.actor_step(p.cfg, p.a_size, learner, obs, k)
+        learner, _, m = sac_learner.actor_step(p.sp, learner, obs, k)
         return state.replace(learner=learner), acc + m["actor_loss"]
     loss_fn = partial(_no_entropy_actor_loss, p)
     (loss, _), grads = jax.value_and_grad(loss_fn, has_aux=True)(
         learner.actor_params, state, obs, k
     )
-    updates, opt = p.tx.update(grads, learner.actor_opt, learner.actor_params)
+    updates, opt = p.sp.tx.update(grads, learner.actor_opt, learner.actor_params)
     params = optax.apply_updates(learner.actor_params, updates)
     return state.replace(learner=learner.replace(actor_params=params, actor_opt=opt)), acc + loss
 
@@ -208,26 +206,23 @@ def _sac_temperature_update(p: SacProbe, state, acc):
     from rlbench.algos import sac_learner
 
     lp = _batch_of(p, state)["reward"] + acc * 0
-    learner, m = sac_learner.temperature_step(p.cfg, p.a_size, state.learner, lp)
+    learner, m = sac_learner.temperature_step(p.sp, state.learner, lp)
     return state.replace(learner=learner), acc + m["alpha"]
 
 
 def _sac_target_update(p: SacProbe, state, acc):
-    """One Polyak update of the target critics."""
-    from rlbench import ops
+    """One Polyak update of the target critics (the algorithm's target_step)."""
+    from rlbench.algos import sac_learner
 
-    learner = state.learner
-    t = ops.soft_update(learner.target_critic_params, learner.critic_params, p.cfg.tau)
-    return state.replace(learner=learner.replace(target_critic_params=t)), acc + _acc(t) * 0 + 1.0
+    learner = sac_learner.target_step(p.sp, state.learner)
+    return state.replace(learner=learner), acc + _acc(learner.target_critic_params) * 0 + 1.0
 
 
 def _sac_gradient_update(p: SacProbe, state, acc):
     """The algorithm's whole update: sample, critic, actor, temperature, target."""
     from rlbench.algos import sac
 
-    (learner, key), m = sac.gradient_update(
-        p.cfg, p.a_size, state.buffer, (state.learner, state.key)
-    )
+    (learner, key), m = sac.gradient_update(p.sp, state.buffer, (state.learner, state.key))
     return state.replace(learner=learner, key=key), acc + m["critic_loss"]
 
 
@@ -236,20 +231,23 @@ def _sac_whole_step(p: SacProbe, state, acc):
     updates_per_step gradient updates."""
     from rlbench.algos import sac
 
-    state, _ = sac.env_step(p.cfg, p.env, state, random_actions=False)
-    (learner, key), m = sac.updates(p.cfg, p.a_size, state)
+    state, _ = sac.env_step(p.sp, p.env, state, random_actions=False)
+    (learner, key), m = sac.updates(p.sp, state)
     return state.replace(learner=learner, key=key), acc + m["critic_loss"].sum()
 
 
-def sac_phases(cfg, env) -> tuple[dict, object]:
-    """(name -> (one-seed step (state, acc) -> (state, acc), calls of it per vectorised env step),
-    the ablation's one-Q critic module)."""
-    from rlbench.algos import sac_learner
+def _single_q(cfg):
+    """The ablation's critic: one Q network where the algorithm has two."""
     from rlbench.networks import TwinQ
 
-    actor, critic = sac_learner.networks(cfg, env.action_size)
-    single = TwinQ(cfg.critic_hidden, cfg.activation, num=1, layer_norm=cfg.critic_layer_norm)
-    p = SacProbe(cfg, env, actor, critic, single, sac_learner.optimizer(cfg))
+    return TwinQ(cfg.critic_hidden, cfg.activation, num=1, layer_norm=cfg.critic_layer_norm)
+
+
+def sac_phases(cfg, env) -> dict:
+    """name -> (one-seed step (state, acc) -> (state, acc), calls of it per vectorised env step)."""
+    from rlbench.algos import sac_learner
+
+    p = SacProbe(sac_learner.spec(cfg, env.action_size), env, _single_q(cfg))
     U = cfg.updates_per_step
     phases = {
         "env step": (_sac_env_step, 1),
@@ -265,33 +263,47 @@ def sac_phases(cfg, env) -> tuple[dict, object]:
         "whole update (sample+critic+actor+alpha+target)": (_sac_gradient_update, U),
         "WHOLE STEP": (_sac_whole_step, 1),
     }
-    return {name: (partial(fn, p), calls) for name, (fn, calls) in phases.items()}, single
+    return {name: (partial(fn, p), calls) for name, (fn, calls) in phases.items()}
 
 
-PARTS = {
-    "sac": [
-        "env step",
-        "acting (policy sample)",
-        "buffer insert",
-        "buffer sample",
-        "critic update (twin Q)",
-        "actor update",
-        "temperature update",
-        "target update",
-    ],
-    "ppo": ["rollout", "advantages", "update epochs"],
-}
-# the environment steps alone, in the same program shape and batch as training: the ceiling
-CEILING = {"sac": "env step", "ppo": "env steps alone (inside rollout)"}
+def sac_inputs(cfg, env, state, keys) -> dict:
+    """The phases' inputs that are not the seeds' state: the one-Q ablation's (state, its
+    critic's parameters, their Adam state), [seeds, ...]."""
+    import jax
+    import jax.numpy as jnp
+
+    from rlbench.algos import sac_learner
+    from rlbench.parallel import over_seeds
+
+    single = _single_q(cfg)
+
+    def single_init(k):
+        online = single.init(k, jnp.zeros(env.observation_size), jnp.zeros(env.action_size))
+        params = {"online": online, "target": online}
+        return params, sac_learner.optimizer(cfg).init(params)
+
+    params, opt = jax.jit(over_seeds(single_init))(keys)
+    return {"ablation: critic update, one Q": (state, params, opt)}
+
+
+def sac_answers(get: dict) -> dict:
+    """The study's four reasons for SAC's cost, each in ms per environment step."""
+    return {
+        "replay buffer (insert + sample)": get["buffer insert"] + get["buffer sample"],
+        "twin critics (twin minus one Q)": get["critic update (twin Q)"]
+        - get["ablation: critic update, one Q"],
+        "temperature tuning": get["temperature update"],
+        "entropy objective's gradients (actor with minus without)": get["actor update"]
+        - get["ablation: actor update, no entropy"],
+    }
 
 
 def ppo_phases(cfg, env) -> dict:
     import jax
 
     from rlbench.algos import ppo
-    from rlbench.normalize import apply_stats
 
-    _, critic = ppo.networks(cfg, env.action_size)
+    sp = ppo.spec(cfg, env.action_size)
 
     def env_steps_alone(state, acc):
         def one(carry, _):
@@ -307,19 +319,18 @@ def ppo_phases(cfg, env) -> dict:
         return state.replace(env_state=ts, key=key), acc + r.sum()
 
     def rollout(state, acc):
-        state, traj = ppo.rollout(cfg, env, state)
+        state, traj = ppo.rollout(sp, env, state)
         return state, acc + traj.reward.sum()
 
     def advantages(state_traj, acc):
         state, traj = state_traj
-        stats = ppo._stats(cfg, state)
-        nv = critic.apply(state.params["critic"], apply_stats(stats, traj.final_obs))
+        nv = ppo.bootstrap_values(sp, state, traj)
         adv, tgt = ppo.advantages_and_targets(cfg, traj, nv + acc * 0)
         return (state, traj), acc + adv.mean() + tgt.mean()
 
     def update_epochs(state_batch, acc):
         state, batch = state_batch
-        state, diag = ppo.learn(cfg, env.action_size, state, batch)
+        state, diag = ppo.learn(sp, state, batch)
         return (state, batch), acc + diag["policy_loss"]
 
     def whole(state, acc):
@@ -335,26 +346,81 @@ def ppo_phases(cfg, env) -> dict:
     }
 
 
-def ppo_inputs(cfg, env, state):
-    """One seed's rollout [T, E, ...] and its flat batch, inputs of the advantage and learning
-    phases (the batch's advantages and targets are stand-ins: their values do not change the cost)."""
-    from rlbench.algos import ppo
+def ppo_inputs(cfg, env, state, keys) -> dict:
+    """The advantage phase's (state, rollout [T, E, ...]) and the learning phase's (state, flat
+    batch), [seeds, ...] (the batch's advantages and targets are stand-ins: the rewards; their
+    values do not change the cost)."""
+    import jax
 
-    traj = ppo.rollout(cfg, env, state)[1]
-    flat = lambda x: x.reshape((cfg.batch_size,) + x.shape[2:])
-    batch = {
-        "obs": flat(traj.obs),
-        "action": flat(traj.action),
-        "log_prob": flat(traj.log_prob),
-        "advantage": flat(traj.reward),
-        "target": flat(traj.reward),
-    }
-    return traj, batch
+    from rlbench.algos import ppo
+    from rlbench.parallel import over_seeds
+
+    sp = ppo.spec(cfg, env.action_size)
+
+    def one(s):
+        traj = ppo.rollout(sp, env, s)[1]
+        return traj, ppo.flat_batch(cfg, traj, traj.reward, traj.reward)
+
+    traj, batch = jax.jit(over_seeds(one))(state)
+    return {"advantages": (state, traj), "update epochs": (state, batch)}
+
+
+@dataclass(frozen=True)
+class PhaseTable:
+    """How one algorithm module's training step is taken apart: its phases (``(cfg, env) ->
+    {name: (step, calls per vectorised env step)}``, a ``WHOLE STEP`` among them), the inputs of
+    the phases that do not start from the seeds' state, the phases whose sum is the step, the
+    phase that is the environment's ceiling (its steps alone, at training's batch), and the
+    study's questions answered from the phases' ms per step."""
+
+    phases: object
+    inputs: object
+    parts: tuple
+    ceiling: str
+    answers: object = None
+
+
+SAC_TABLE = PhaseTable(
+    sac_phases,
+    sac_inputs,
+    (
+        "env step",
+        "acting (policy sample)",
+        "buffer insert",
+        "buffer sample",
+        "critic update (twin Q)",
+        "actor update",
+        "temperature update",
+        "target update",
+    ),
+    "env step",
+    sac_answers,
+)
+PPO_TABLE = PhaseTable(
+    ppo_phases,
+    ppo_inputs,
+    ("rollout", "advantages", "update epochs"),
+    "env steps alone (inside rollout)",
+)
+# by the module an algorithm is registered with (both PPO variants are rlbench.algos.ppo)
+TABLES = {"rlbench.algos.sac": SAC_TABLE, "rlbench.algos.ppo": PPO_TABLE}
+
+
+def phase_table(algo: str) -> PhaseTable:
+    """The phase table of the registered algorithm ``algo``, or a one-line error."""
+    from rlbench.algos import module_for
+
+    name = module_for(algo).__name__
+    if name not in TABLES:
+        raise SystemExit(
+            f"profile.py: algo={algo} ({name}) has no phase table; tables exist for {sorted(TABLES)}"
+        )
+    return TABLES[name]
 
 
 def build_programs(label: str, seeds: int, reps: dict, extra: list[str] = ()):
-    """[(phase, calls per step, compiled, args maker)] for one preset; `extra`: hydra overrides
-    applied after the preset's (``--overrides``)."""
+    """(phase table, config, [(phase, calls per step, reps, jitted, input)]) for one preset;
+    ``extra``: hydra overrides applied after the preset's (``--overrides``)."""
     import jax
     import jax.numpy as jnp
 
@@ -363,30 +429,13 @@ def build_programs(label: str, seeds: int, reps: dict, extra: list[str] = ()):
     from rlbench.parallel import over_seeds, seed_keys
 
     run_cfg, cfg = compose([*PRESETS[label], *extra, f"seeds={seeds}"])
+    table = phase_table(run_cfg.algo)
     env = envs.from_config(run_cfg.env)
     mod = module_for(run_cfg.algo)
     keys = seed_keys(0, seeds)
     state0 = jax.jit(over_seeds(lambda k: mod.init(cfg, env, k)))(keys)
-    algo = "sac" if run_cfg.algo == "sac" else "ppo"
-    if algo == "sac":
-        phases, single = sac_phases(cfg, env)
-
-        def single_init(k):
-            online = single.init(k, jnp.zeros(env.observation_size), jnp.zeros(env.action_size))
-            params = {"online": online, "target": online}
-            from rlbench.algos.sac_learner import optimizer
-
-            return params, optimizer(cfg).init(params)
-
-        sp, so = jax.jit(over_seeds(single_init))(keys)
-        inputs = {name: state0 for name in phases}
-        inputs["ablation: critic update, one Q"] = (state0, sp, so)
-    else:
-        phases = ppo_phases(cfg, env)
-        traj, batch = jax.jit(over_seeds(lambda s: ppo_inputs(cfg, env, s)))(state0)
-        inputs = {name: state0 for name in phases}
-        inputs["advantages"] = (state0, traj)
-        inputs["update epochs"] = (state0, batch)
+    phases = table.phases(cfg, env)
+    inputs = {name: state0 for name in phases} | table.inputs(cfg, env, state0, keys)
     programs = []
     for name, (fn, calls) in phases.items():
         n = reps["whole"] if name == "WHOLE STEP" else reps.get(name, reps["default"])
@@ -400,13 +449,13 @@ def build_programs(label: str, seeds: int, reps: dict, extra: list[str] = ()):
 
         prog = jax.jit(over_seeds(looped))
         programs.append((name, calls, n, prog, inputs[name]))
-    return algo, cfg, programs
+    return table, cfg, programs
 
 
 def measure(label, seeds, reps, repeats, workers, extra=()) -> list[dict]:
     import jax
 
-    algo, cfg, programs = build_programs(label, seeds, reps, extra)
+    table, cfg, programs = build_programs(label, seeds, reps, extra)
     t0 = time.perf_counter()
 
     def compile_one(p):
@@ -439,7 +488,7 @@ def measure(label, seeds, reps, repeats, workers, extra=()) -> list[dict]:
             }
         )
     whole = next(r for r in rows if r["phase"] == "WHOLE STEP")["ms_per_step"]
-    parts = sum(r["ms_per_step"] for r in rows if r["phase"] in PARTS[algo])
+    parts = sum(r["ms_per_step"] for r in rows if r["phase"] in table.parts)
     for r in rows:
         r["share_of_step"] = r["ms_per_step"] / whole
     rows.append(
@@ -456,18 +505,11 @@ def measure(label, seeds, reps, repeats, workers, extra=()) -> list[dict]:
             "preset": label,
             "phase": "training / physics ceiling (same batch)",
             "ms_per_step": None,
-            "share_of_step": get[CEILING[algo]] / whole,
+            "share_of_step": get[table.ceiling] / whole,
         }
     )
-    if algo == "sac":
-        answers = {
-            "replay buffer (insert + sample)": get["buffer insert"] + get["buffer sample"],
-            "twin critics (twin minus one Q)": get["critic update (twin Q)"]
-            - get["ablation: critic update, one Q"],
-            "temperature tuning": get["temperature update"],
-            "entropy objective's gradients (actor with minus without)": get["actor update"]
-            - get["ablation: actor update, no entropy"],
-        }
+    if table.answers is not None:
+        answers = table.answers(get)
         for k, v in answers.items():
             rows.append(
                 {

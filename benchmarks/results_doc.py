@@ -336,6 +336,16 @@ def shape_section() -> list[str]:
     return lines
 
 
+def runs_of(**fields) -> list[tuple[str, dict]]:
+    """(run directory, summary) of every committed run whose summary has these field values."""
+    found = []
+    for d in run_dirs():
+        s = _read(os.path.join(d, "summary.json"))
+        if all(s.get(k) == v for k, v in fields.items()):
+            found.append((d, s))
+    return found
+
+
 def sac_hopper_section() -> list[str]:
     """Each SAC Hopper run's seeds: the best evaluation in training, where it came, and the last."""
     lines = [
@@ -350,10 +360,7 @@ def sac_hopper_section() -> list[str]:
         "| run | seed | best | at steps | final | final - best |",
         "|---|---:|---:|---:|---:|---:|",
     ]
-    for d in run_dirs():
-        s = _read(os.path.join(d, "summary.json"))
-        if s["algo"] != "sac" or s["env"] != "hopper":
-            continue
+    for d, s in runs_of(algo="sac", env="hopper"):
         rel = os.path.relpath(d, RESULTS)
         curve = eval_curve(d)
         steps = sorted(curve)

@@ -78,12 +78,14 @@ def updates_program(cfg, env, blocks: int):
     """(state) -> state: ``blocks`` vectorised steps' gradient updates over seeds, no env step."""
     import jax
 
-    from rlbench.algos import sac
+    from rlbench.algos import sac, sac_learner
     from rlbench.parallel import over_seeds
+
+    sp = sac_learner.spec(cfg, env.action_size)
 
     def one_seed(state):
         def block(state, _):
-            (learner, key), m = sac.updates(cfg, env.action_size, state)
+            (learner, key), m = sac.updates(sp, state)
             return state.replace(learner=learner, key=key), m["critic_loss"].mean()
 
         return jax.lax.scan(block, state, None, length=blocks)

@@ -9,7 +9,6 @@ shipped inside the wheel), so every command runs from an installed package too.
 from __future__ import annotations
 
 import dataclasses
-import re
 import sys
 import typing
 from typing import Any, Optional
@@ -102,16 +101,9 @@ def register() -> None:
 # -- help -----------------------------------------------------------------------------------------
 
 
-def field_comments(cls) -> dict[str, str]:
-    """Each field's trailing ``# comment`` in this file: what ``--help`` prints beside it."""
-    import inspect
-
-    out = {}
-    for line in inspect.getsource(cls).splitlines():
-        m = re.match(r"\s+(\w+): [^=]+= .*?  # (.*)$", line)
-        if m:
-            out[m.group(1)] = m.group(2)
-    return out
+def field_help(cls) -> dict[str, str]:
+    """Each field's help line (``rlbench.config.option``): what ``--help`` prints beside it."""
+    return {f.name: f.metadata.get("help", "") for f in dataclasses.fields(cls)}
 
 
 RUN_EXTRA_HELP = {
@@ -123,7 +115,7 @@ RUN_EXTRA_HELP = {
 
 
 def _options(cls, prefix: str, skip=()) -> list[str]:
-    comments = field_comments(cls)
+    comments = field_help(cls)
     lines = []
     for f in dataclasses.fields(cls):
         if f.name in skip or f.name == "env":

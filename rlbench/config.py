@@ -1,7 +1,7 @@
 """Typed, frozen configuration records, their checks, and the table of algorithms.
 
 The dataclasses are the one source of defaults: hydra's schema (``rlbench.cli``) and the
-generated ``--help`` are made from their fields and the comment beside each. Every check names
+generated ``--help`` are made from their fields and each field's help (``option``). Every check names
 its field and what is allowed, and runs when a record is built, before anything is traced.
 """
 
@@ -22,6 +22,13 @@ from rlbench.checks import (  # noqa: F401 - ConfigError and require are this mo
     require,
 )
 
+
+def option(default, help: str):
+    """A config field with its default and the one line ``--help`` prints beside it (the
+    field's ``metadata["help"]``); for a record of a user's own algorithm too."""
+    return field(default=default, metadata={"help": help})
+
+
 ACTIVATION_NAMES = ("relu", "tanh", "elu", "silu")
 MATMUL_PRECISIONS = ("highest", "high", "default")
 MAX_EPISODE_LENGTH = 1_000_000
@@ -32,11 +39,11 @@ class EnvConfig:
     """Which task, which model, and how long an episode may last."""
 
     PREFIX = "env."
-    name: str = "hopper"  # hopper | halfcheetah | walker2d | ant | pointmass (a test probe)
-    model: str = "gymnasium"  # gymnasium (its v4 model files) | brax (Brax's ports)
-    episode_length: int = 1000  # time limit in steps (Gymnasium v4: 1000)
-    solver_iterations: int = 0  # constraint-solver iterations; 0 keeps the model file's
-    ls_iterations: int = 0  # solver line-search iterations; 0 keeps the model file's
+    name: str = option("hopper", "hopper | halfcheetah | walker2d | ant | pointmass (a test probe)")
+    model: str = option("gymnasium", "gymnasium (its v4 model files) | brax (Brax's ports)")
+    episode_length: int = option(1000, "time limit in steps (Gymnasium v4: 1000)")
+    solver_iterations: int = option(0, "constraint-solver iterations; 0 keeps the model file's")
+    ls_iterations: int = option(0, "solver line-search iterations; 0 keeps the model file's")
 
     def __post_init__(self):
         from rlbench.envs import ENV_NAMES, MODELS
@@ -64,35 +71,45 @@ class PPOConfig:
     # change no array shape and no branch of the program
     SWEEPABLE = ("learning_rate", "gamma", "gae_lambda", "clip_eps", "vf_coef", "ent_coef")
     SWEEPABLE += ("init_std", "reward_scale")
-    variant: str = "gae"  # gae | base (returns-to-go minus the value baseline)
-    total_steps: int = 1_000_000  # environment steps per seed
-    num_envs: int = 1  # parallel environments per seed (the study stepped one)
-    rollout_steps: int = 2048  # steps per environment per iteration
-    num_epochs: int = 10  # passes over each rollout
-    num_minibatches: int = 32  # minibatches per epoch (study: minibatch = rollout / 32)
-    learning_rate: float = 3e-4  # Adam step size
-    anneal_lr: bool = False  # decay the learning rate linearly to 0 over training
-    gamma: float = 0.99  # discount
-    gae_lambda: float = 0.95  # GAE lambda (unused by the base variant)
-    clip_eps: float = 0.2  # surrogate clip range
-    vf_coef: float = 0.5  # value-loss weight c1
-    ent_coef: float = 0.01  # entropy bonus weight c2
-    max_grad_norm: float = 0.0  # global-norm gradient clip; 0 disables (the study names none)
-    normalize_advantages: bool = True  # advantages to mean 0, std 1 (over advantage_norm_over)
-    advantage_norm_over: str = "minibatch"  # minibatch (the study's PPO) | batch (each rollout)
+    variant: str = option("gae", "gae | base (returns-to-go minus the value baseline)")
+    total_steps: int = option(1_000_000, "environment steps per seed")
+    num_envs: int = option(1, "parallel environments per seed (the study stepped one)")
+    rollout_steps: int = option(2048, "steps per environment per iteration")
+    num_epochs: int = option(10, "passes over each rollout")
+    num_minibatches: int = option(32, "minibatches per epoch (study: minibatch = rollout / 32)")
+    learning_rate: float = option(3e-4, "Adam step size")
+    anneal_lr: bool = option(False, "decay the learning rate linearly to 0 over training")
+    gamma: float = option(0.99, "discount")
+    gae_lambda: float = option(0.95, "GAE lambda (unused by the base variant)")
+    clip_eps: float = option(0.2, "surrogate clip range")
+    vf_coef: float = option(0.5, "value-loss weight c1")
+    ent_coef: float = option(0.01, "entropy bonus weight c2")
+    max_grad_norm: float = option(
+        0.0, "global-norm gradient clip; 0 disables (the study names none)"
+    )
+    normalize_advantages: bool = option(
+        True, "advantages to mean 0, std 1 (over advantage_norm_over)"
+    )
+    advantage_norm_over: str = option(
+        "minibatch", "minibatch (the study's PPO) | batch (each rollout)"
+    )
     # start each environment's first episode at a random step of its time limit, so that the
     # parallel environments' episodes end at different times instead of all at once
-    stagger_starts: bool = False
-    learn_std: bool = False  # false: fixed action std init_std (study); true: learned log-std
-    init_std: float = 0.5  # action std (initial, if learned)
-    actor_hidden: tuple = (64, 64)  # actor hidden layer widths
-    critic_hidden: tuple = (64, 64)  # critic hidden layer widths
-    activation: str = "relu"  # relu | tanh | elu | silu
-    normalize_obs: bool = False  # running mean/var observation normalisation
-    normalize_reward: bool = False  # rewards / running std of the discounted return, clip +-10
-    reward_scale: float = 1.0  # multiplies the learner's rewards (returns are reported raw)
-    eval_every: int = 10  # iterations between deterministic evaluations
-    eval_episodes: int = 5  # episodes per evaluation
+    stagger_starts: bool = option(False, "first episodes start at random steps of the time limit")
+    learn_std: bool = option(
+        False, "false: fixed action std init_std (study); true: learned log-std"
+    )
+    init_std: float = option(0.5, "action std (initial, if learned)")
+    actor_hidden: tuple = option((64, 64), "actor hidden layer widths")
+    critic_hidden: tuple = option((64, 64), "critic hidden layer widths")
+    activation: str = option("relu", "relu | tanh | elu | silu")
+    normalize_obs: bool = option(False, "running mean/var observation normalisation")
+    normalize_reward: bool = option(
+        False, "rewards / running std of the discounted return, clip +-10"
+    )
+    reward_scale: float = option(1.0, "multiplies the learner's rewards (returns are reported raw)")
+    eval_every: int = option(10, "iterations between deterministic evaluations")
+    eval_episodes: int = option(5, "episodes per evaluation")
 
     def __post_init__(self):
         _check_types(self)
@@ -172,37 +189,51 @@ class SACConfig(OffPolicySchedule):
     # fields whose values can be a batch axis beside the seeds (sweep.algo.FIELD=[...])
     SWEEPABLE = ("learning_rate", "alpha_learning_rate", "gamma", "tau", "init_alpha")
     SWEEPABLE += ("target_entropy", "reward_scale")
-    total_steps: int = 1_000_000  # environment steps per seed
-    num_envs: int = 1  # parallel environments per seed (the study stepped one)
-    learning_rate: float = 3e-4  # Adam step size of actor, critics and (by default) temperature
-    alpha_learning_rate: float | None = None  # the temperature's own step size; null: learning_rate
-    gamma: float = 0.99  # discount
-    tau: float = 0.005  # Polyak factor of the target critics
-    batch_size: int = 256  # transitions per gradient update
-    buffer_size: int = 1_000_000  # replay buffer transitions per seed
-    warmup_steps: int = 5_000  # uniform random actions first (the study names none; CleanRL: 5000)
-    updates_per_step: int = 1  # gradient updates per vectorised step of all num_envs environments
+    total_steps: int = option(1_000_000, "environment steps per seed")
+    num_envs: int = option(1, "parallel environments per seed (the study stepped one)")
+    learning_rate: float = option(
+        3e-4, "Adam step size of actor, critics and (by default) temperature"
+    )
+    alpha_learning_rate: float | None = option(
+        None, "the temperature's own step size; null: learning_rate"
+    )
+    gamma: float = option(0.99, "discount")
+    tau: float = option(0.005, "Polyak factor of the target critics")
+    batch_size: int = option(256, "transitions per gradient update")
+    buffer_size: int = option(1_000_000, "replay buffer transitions per seed")
+    warmup_steps: int = option(
+        5_000, "uniform random actions first (the study names none; CleanRL: 5000)"
+    )
+    updates_per_step: int = option(
+        1, "gradient updates per vectorised step of all num_envs environments"
+    )
     # n-step returns: the critics' target sums up to n rewards (fewer where the episode ends) and
     # bootstraps gamma**n from the n-th next state, which many parallel environments and few
     # updates per sample favour (FastTD3, Seo et al. 2025); 1 is SAC's one-step target
-    n_step: int = 1
-    block_sampling: bool = False  # draw a step's minibatches and noise at once (one gather)
-    update_unroll: int = 1  # updates per iteration of the compiled update loop (scan unroll)
-    actor_hidden: tuple = (256, 256)  # actor hidden widths (the study names none; SAC's usual)
-    critic_hidden: tuple = (256, 256)  # critic hidden widths
+    n_step: int = option(1, "rewards summed in the critics' target before bootstrapping")
+    block_sampling: bool = option(False, "draw a step's minibatches and noise at once (one gather)")
+    update_unroll: int = option(
+        1, "updates per iteration of the compiled update loop (scan unroll)"
+    )
+    actor_hidden: tuple = option(
+        (256, 256), "actor hidden widths (the study names none; SAC's usual)"
+    )
+    critic_hidden: tuple = option((256, 256), "critic hidden widths")
     # layer normalisation of each critic hidden layer: keeps Q from growing without bound at
     # high update-to-data ratios (RLPD, Ball et al. 2023); off in the study's SAC
-    critic_layer_norm: bool = False
-    activation: str = "relu"  # relu | tanh | elu | silu
-    init_alpha: float = 1.0  # initial temperature
-    autotune_alpha: bool = True  # learn the temperature toward target_entropy
-    target_entropy: float | None = None  # null: minus the action dimension
-    max_grad_norm: float = 0.0  # global-norm gradient clip; 0 disables
-    reward_scale: float = 1.0  # multiplies the learner's rewards (returns are reported raw)
-    modified_reward: bool = False  # the study's shaping: +1 if the torso z >= 0, else -2
-    log_every: int = 1000  # environment steps per seed between rows of metrics ("an iteration")
-    eval_every: int = 10  # iterations between deterministic evaluations
-    eval_episodes: int = 5  # episodes per evaluation
+    critic_layer_norm: bool = option(False, "layer normalisation in each critic hidden layer")
+    activation: str = option("relu", "relu | tanh | elu | silu")
+    init_alpha: float = option(1.0, "initial temperature")
+    autotune_alpha: bool = option(True, "learn the temperature toward target_entropy")
+    target_entropy: float | None = option(None, "null: minus the action dimension")
+    max_grad_norm: float = option(0.0, "global-norm gradient clip; 0 disables")
+    reward_scale: float = option(1.0, "multiplies the learner's rewards (returns are reported raw)")
+    modified_reward: bool = option(False, "the study's shaping: +1 if the torso z >= 0, else -2")
+    log_every: int = option(
+        1000, 'environment steps per seed between rows of metrics ("an iteration")'
+    )
+    eval_every: int = option(10, "iterations between deterministic evaluations")
+    eval_episodes: int = option(5, "episodes per evaluation")
 
     def __post_init__(self):
         _check_types(self)
@@ -373,8 +404,8 @@ class Sweep:
     a trial for every combination of the swept values (a grid, the first field varying slowest)
     and every seed, all in the run's one program. No sweep: one combination, the config's own."""
 
-    fields: tuple = ()  # swept algo fields, in command-line order
-    values: tuple = ()  # per field, its values
+    fields: tuple = option((), "swept algo fields, in command-line order")
+    values: tuple = option((), "per field, its values")
 
     @property
     def combinations(self) -> list[dict]:
@@ -441,17 +472,19 @@ class RunConfig:
     """What one run does besides its algorithm: seeds, devices, chunks, checkpoints."""
 
     PREFIX = ""
-    algo: str = "ppo"  # ppo (GAE, minibatches) | ppo_base (the study's base PPO) | sac
-    seeds: int = 5  # independent trials, all in one batched program
-    seed: int = 0  # base key; trial i uses fold_in(PRNGKey(seed), i)
-    chunk_iterations: int = 0  # iterations per compiled chunk between progress lines; 0: automatic
-    checkpoint_every: int = 1  # chunks between checkpoints; 0: only at the end
-    out_dir: str = "runs"  # where new run directories go
-    devices: str | int = "all"  # devices the seed axis is split over: all, or a count
-    matmul_precision: str = "highest"  # highest | high | default (TF32 on GPUs hurts RL)
-    deterministic: bool = False  # XLA's deterministic GPU kernels (bit-identical reruns)
-    env: EnvConfig = field(default_factory=EnvConfig)
-    sweep: Sweep = field(default_factory=Sweep)  # sweep.algo.FIELD=[...]: values beside seeds
+    algo: str = option("ppo", "the algorithm: a registered name (Groups above)")
+    seeds: int = option(5, "independent trials, all in one batched program")
+    seed: int = option(0, "base key; trial i uses fold_in(PRNGKey(seed), i)")
+    chunk_iterations: int = option(
+        0, "iterations per compiled chunk between progress lines; 0: automatic"
+    )
+    checkpoint_every: int = option(1, "chunks between checkpoints; 0: only at the end")
+    out_dir: str = option("runs", "where new run directories go")
+    devices: str | int = option("all", "devices the seed axis is split over: all, or a count")
+    matmul_precision: str = option("highest", "highest | high | default (TF32 on GPUs hurts RL)")
+    deterministic: bool = option(False, "XLA's deterministic GPU kernels (bit-identical reruns)")
+    env: EnvConfig = field(default_factory=EnvConfig, metadata={"help": "env.*, below"})
+    sweep: Sweep = field(default_factory=Sweep, metadata={"help": "sweep.algo.FIELD=[...]"})
 
     @property
     def trials(self) -> int:

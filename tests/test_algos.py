@@ -225,7 +225,7 @@ def test_sac_temperature_steps_at_its_own_learning_rate(alpha_lr):
     cfg = replace(SAC_CFG, alpha_learning_rate=alpha_lr)
     state = sac.init(cfg, ENV, jax.random.PRNGKey(5))
     warm, _ = jax.jit(partial(sac.update, cfg, ENV))(state, 0)  # fills the buffer, no update
-    step_fn = partial(sac.gradient_update, cfg, ENV.action_size, warm.buffer)
+    step_fn = partial(sac.gradient_update, sac_learner.spec(cfg, ENV.action_size), warm.buffer)
     (after, _), _ = jax.jit(step_fn)((warm.learner, warm.key))
     step = abs(float(after.log_alpha - warm.learner.log_alpha))
     np.testing.assert_allclose(step, alpha_lr or cfg.learning_rate, rtol=1e-3)
@@ -248,21 +248,19 @@ def test_sac_update_is_its_three_steps_and_the_target_update():
 
     state = sac.init(SAC_CFG, ENV, jax.random.PRNGKey(7))
     warm, _ = jax.jit(partial(sac.update, SAC_CFG, ENV))(state, 0)
-    a = ENV.action_size
+    sp = sac_learner.spec(SAC_CFG, ENV.action_size)
 
     def by_hand(learner, key):
         key, sample_key, critic_key, actor_key = jax.random.split(key, 4)
         batch = sample(warm.buffer, sample_key, SAC_CFG.batch_size)
-        learner, _ = sac_learner.critic_step(SAC_CFG, a, learner, batch, critic_key)
-        learner, log_prob, _ = sac_learner.actor_step(SAC_CFG, a, learner, batch["obs"], actor_key)
-        learner, _ = sac_learner.temperature_step(SAC_CFG, a, learner, log_prob)
+        learner, _ = sac_learner.critic_step(sp, learner, batch, critic_key)
+        learner, log_prob, _ = sac_learner.actor_step(sp, learner, batch["obs"], actor_key)
+        learner, _ = sac_learner.temperature_step(sp, learner, log_prob)
         target = ops.soft_update(learner.target_critic_params, learner.critic_params, SAC_CFG.tau)
         return learner.replace(target_critic_params=target), key
 
     want = jax.jit(by_hand)(warm.learner, warm.key)
-    got, _ = jax.jit(partial(sac.gradient_update, SAC_CFG, a, warm.buffer))(
-        (warm.learner, warm.key)
-    )
+    got, _ = jax.jit(partial(sac.gradient_update, sp, warm.buffer))((warm.learner, warm.key))
     for g, w in zip(jax.tree.leaves(got), jax.tree.leaves(want), strict=True):
         np.testing.assert_array_equal(g, w)
 
@@ -367,8 +365,8 @@ def test_advantages_are_normalised_over_each_minibatch_or_over_the_whole_rollout
         "advantage": 5.0 + jax.random.normal(keys[2], (n,)),
         "target": jnp.ones(n),
     }
-    jitted = jax.jit(ppo.loss, static_argnums=(0, 1))
-    loss = lambda cfg, b: float(jitted(cfg, env.action_size, state.params, b, None)[0])
+    jitted = jax.jit(ppo.loss, static_argnums=0)
+    loss = lambda cfg, b: float(jitted(ppo.spec(cfg, env.action_size), state.params, b, None)[0])
     normalised = {**mb, "advantage": (mb["advantage"] - mb["advantage"].mean())}
     normalised["advantage"] = normalised["advantage"] / (mb["advantage"].std() + 1e-8)
     assert loss(per_batch, mb) == loss(off, mb)  # no second normalisation in the loss
@@ -391,7 +389,7 @@ def test_staggered_starts_spread_the_first_truncations_and_keep_the_resets():
     assert not np.asarray(a.env_state.episode_length).any()
     start = np.asarray(b.env_state.episode_length)
     assert ((0 <= start) & (start < limit)).all() and len(set(start.tolist())) > 1
-    _, traj = jax.jit(partial(ppo.rollout, staggered, env))(b)
+    _, traj = jax.jit(partial(ppo.rollout, ppo.spec(staggered, env.action_size), env))(b)
     truncated = np.asarray(traj.truncated)  # [T, E]
     for e in range(plain.num_envs):
         assert np.nonzero(truncated[:, e])[0][0] == limit - start[e] - 1

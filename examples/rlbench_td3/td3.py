@@ -19,7 +19,7 @@ from flax import struct
 from rlbench import training
 from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample
 from rlbench.checks import require
-from rlbench.config import OffPolicySchedule
+from rlbench.config import OffPolicySchedule, option
 from rlbench.envs import TimeStep, TrainEnv
 from rlbench.networks import MLP, TwinQ
 from rlbench.ops import soft_update
@@ -32,24 +32,26 @@ class TD3Config(OffPolicySchedule):
     PREFIX = "algo."
     # what sweep.algo.FIELD=[...] may batch beside the seeds: no array shape or branch uses them
     SWEEPABLE = ("learning_rate", "gamma", "tau", "exploration_noise", "policy_noise", "noise_clip")
-    total_steps: int = 1_000_000  # environment steps per seed
-    num_envs: int = 1  # parallel environments per seed
-    learning_rate: float = 3e-4  # Adam step size of actor and critics
-    gamma: float = 0.99  # discount
-    tau: float = 0.005  # Polyak factor of the targets
-    batch_size: int = 256  # transitions per gradient update
-    buffer_size: int = 1_000_000  # replay buffer transitions per seed
-    warmup_steps: int = 5_000  # uniform random actions first
-    updates_per_step: int = 1  # critic updates per vectorised step
-    policy_delay: int = 2  # critic updates per actor and target update
-    exploration_noise: float = 0.1  # std of the Gaussian noise added to actions when collecting
-    policy_noise: float = 0.2  # std of the target policy smoothing noise
-    noise_clip: float = 0.5  # the smoothing noise is clipped to +-noise_clip
-    actor_hidden: tuple = (256, 256)  # actor hidden widths
-    critic_hidden: tuple = (256, 256)  # critic hidden widths
-    log_every: int = 1000  # environment steps per seed between metrics rows
-    eval_every: int = 10  # iterations between deterministic evaluations
-    eval_episodes: int = 5  # episodes per evaluation
+    total_steps: int = option(1_000_000, "environment steps per seed")
+    num_envs: int = option(1, "parallel environments per seed")
+    learning_rate: float = option(3e-4, "Adam step size of actor and critics")
+    gamma: float = option(0.99, "discount")
+    tau: float = option(0.005, "Polyak factor of the targets")
+    batch_size: int = option(256, "transitions per gradient update")
+    buffer_size: int = option(1_000_000, "replay buffer transitions per seed")
+    warmup_steps: int = option(5_000, "uniform random actions first")
+    updates_per_step: int = option(1, "critic updates per vectorised step")
+    policy_delay: int = option(2, "critic updates per actor and target update")
+    exploration_noise: float = option(
+        0.1, "std of the Gaussian noise added to actions when collecting"
+    )
+    policy_noise: float = option(0.2, "std of the target policy smoothing noise")
+    noise_clip: float = option(0.5, "the smoothing noise is clipped to +-noise_clip")
+    actor_hidden: tuple = option((256, 256), "actor hidden widths")
+    critic_hidden: tuple = option((256, 256), "critic hidden widths")
+    log_every: int = option(1000, "environment steps per seed between metrics rows")
+    eval_every: int = option(10, "iterations between deterministic evaluations")
+    eval_episodes: int = option(5, "episodes per evaluation")
 
     def __post_init__(self):
         for name in ("total_steps", "num_envs", "batch_size", "buffer_size", "log_every"):
@@ -116,8 +118,21 @@ class TD3State:
     diverged: jax.Array  # [] bool
 
 
-def networks(cfg: TD3Config, action_size: int) -> tuple[MLP, TwinQ]:
-    return MLP(cfg.actor_hidden, action_size), TwinQ(cfg.critic_hidden)
+@dataclass(frozen=True)
+class TD3Spec:
+    """What a TD3 program holds fixed, built once from its config (``spec``) and passed to the
+    functions below: the config, the action size, the networks and the optimiser."""
+
+    cfg: TD3Config
+    action_size: int
+    actor: MLP
+    critic: TwinQ
+    tx: optax.GradientTransformation
+
+
+def spec(cfg: TD3Config, action_size: int) -> TD3Spec:
+    actor, critic = MLP(cfg.actor_hidden, action_size), TwinQ(cfg.critic_hidden)
+    return TD3Spec(cfg, action_size, actor, critic, optax.adam(cfg.learning_rate))
 
 
 def actor_action(actor, params, obs: jax.Array) -> jax.Array:
@@ -127,21 +142,20 @@ def actor_action(actor, params, obs: jax.Array) -> jax.Array:
 
 def init(cfg: TD3Config, env: TrainEnv, key: jax.Array) -> TD3State:
     key, actor_key, critic_key, env_key = jax.random.split(key, 4)
-    actor, critic = networks(cfg, env.action_size)
+    sp = spec(cfg, env.action_size)
     obs, act = jnp.zeros((env.observation_size,)), jnp.zeros((env.action_size,))
-    actor_params = actor.init(actor_key, obs)
-    critic_params = critic.init(critic_key, obs, act)
+    actor_params = sp.actor.init(actor_key, obs)
+    critic_params = sp.critic.init(critic_key, obs, act)
     env_state = jax.vmap(env.reset)(jax.random.split(env_key, cfg.num_envs))
     example = _row(env_state, env_state, jnp.zeros((cfg.num_envs, env.action_size)))
-    tx = optax.adam(cfg.learning_rate)
     zero = jnp.zeros((), jnp.int32)
     return TD3State(
         actor_params=actor_params,
         critic_params=critic_params,
         target_actor_params=actor_params,
         target_critic_params=critic_params,
-        actor_opt=tx.init(actor_params),
-        critic_opt=tx.init(critic_params),
+        actor_opt=sp.tx.init(actor_params),
+        critic_opt=sp.tx.init(critic_params),
         buffer=init_buffer(cfg.capacity_rows, example),
         env_state=env_state,
         key=key,
@@ -162,10 +176,10 @@ def _row(ts: TimeStep, nxt: TimeStep, action: jax.Array) -> dict:
     }
 
 
-def critic_loss(cfg, action_size, critic_params, state: TD3State, batch: dict, key) -> jax.Array:
+def critic_loss(sp: TD3Spec, critic_params, state: TD3State, batch: dict, key) -> jax.Array:
     """Both critics' squared error to r + gamma (1 - terminated) min Q'(s', a'), a' the target
     actor's action plus clipped Gaussian noise; batch leaves [B, ...]."""
-    actor, critic = networks(cfg, action_size)
+    cfg, actor, critic = sp.cfg, sp.actor, sp.critic
     noise = jnp.clip(
         cfg.policy_noise * jax.random.normal(key, batch["action"].shape),
         -cfg.noise_clip,
@@ -180,10 +194,10 @@ def critic_loss(cfg, action_size, critic_params, state: TD3State, batch: dict, k
     return jnp.sum(jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)), axis=-1))
 
 
-def actor_loss(cfg, action_size, actor_params, state: TD3State, obs: jax.Array) -> jax.Array:
+def actor_loss(sp: TD3Spec, actor_params, state: TD3State, obs: jax.Array) -> jax.Array:
     """-Q1(s, actor(s)): the first critic's value of the actor's own action; obs [B, D]."""
-    actor, critic = networks(cfg, action_size)
-    return -critic.apply(state.critic_params, obs, actor_action(actor, actor_params, obs))[0].mean()
+    action = actor_action(sp.actor, actor_params, obs)
+    return -sp.critic.apply(state.critic_params, obs, action)[0].mean()
 
 
 LEARNER = (
@@ -198,20 +212,20 @@ LEARNER = (
 )  # what the updates change (the buffer stays outside their loop: no copy of it per step)
 
 
-def gradient_update(cfg: TD3Config, action_size: int, buffer: ReplayBuffer, state: TD3State, _):
+def gradient_update(sp: TD3Spec, buffer: ReplayBuffer, state: TD3State, _):
     """One critic update; every policy_delay-th also updates the actor and the targets.
     ``state`` carries no buffer here (it is ``buffer``)."""
+    cfg, tx = sp.cfg, sp.tx
     key, sample_key, noise_key = jax.random.split(state.key, 3)
     batch = sample(buffer, sample_key, cfg.batch_size)
-    tx = optax.adam(cfg.learning_rate)
-    c_loss, grads = jax.value_and_grad(partial(critic_loss, cfg, action_size))(
+    c_loss, grads = jax.value_and_grad(partial(critic_loss, sp))(
         state.critic_params, state, batch, noise_key
     )
     updates, critic_opt = tx.update(grads, state.critic_opt, state.critic_params)
     state = state.replace(
         critic_params=optax.apply_updates(state.critic_params, updates), critic_opt=critic_opt
     )
-    a_loss, grads = jax.value_and_grad(partial(actor_loss, cfg, action_size))(
+    a_loss, grads = jax.value_and_grad(partial(actor_loss, sp))(
         state.actor_params, state, batch["obs"]
     )
     updates, actor_opt = tx.update(grads, state.actor_opt, state.actor_params)
@@ -227,10 +241,10 @@ def gradient_update(cfg: TD3Config, action_size: int, buffer: ReplayBuffer, stat
     return state, {"critic_loss": c_loss, "actor_loss": a_loss}
 
 
-def env_step(cfg: TD3Config, env: TrainEnv, state: TD3State, random_actions: jax.Array):
+def env_step(sp: TD3Spec, env: TrainEnv, state: TD3State, random_actions: jax.Array):
     """Step every environment once (uniform actions in the warm-up, else the actor's plus
     Gaussian exploration noise) and store the transitions."""
-    actor, _ = networks(cfg, env.action_size)
+    cfg, actor = sp.cfg, sp.actor
     key, act_key = jax.random.split(state.key)
     ts = state.env_state
     uniform = jax.random.uniform(act_key, (cfg.num_envs, env.action_size), minval=-1, maxval=1)
@@ -249,10 +263,11 @@ def update(cfg: TD3Config, env: TrainEnv, state: TD3State, iteration) -> tuple[T
     """One logged iteration: log_every / num_envs vectorised steps, each followed by
     updates_per_step updates once the warm-up (iterations below warmup_iterations) is over."""
     learning = jnp.asarray(iteration) >= cfg.warmup_iterations
+    sp = spec(cfg, env.action_size)
 
     def vec_step(state, _):
-        state, ended = env_step(cfg, env, state, ~learning)
-        step = partial(gradient_update, cfg, env.action_size, state.buffer)
+        state, ended = env_step(sp, env, state, ~learning)
+        step = partial(gradient_update, sp, state.buffer)
         new, m = jax.lax.scan(step, state.replace(buffer=None), None, cfg.updates_per_step)
         kept = {
             f: jax.tree.map(
@@ -276,8 +291,7 @@ def policy_of(state: TD3State) -> dict:
 
 def act_policy(cfg: TD3Config, action_size: int, policy: dict, obs: jax.Array) -> jax.Array:
     """The actor's action: obs [N, D] -> [N, A]."""
-    actor, _ = networks(cfg, action_size)
-    return actor_action(actor, policy["actor"], obs)
+    return actor_action(spec(cfg, action_size).actor, policy["actor"], obs)
 
 
 def memory_bytes(cfg: TD3Config, env: TrainEnv) -> int:

@@ -7,6 +7,7 @@ a ``TrainEnv``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import partial
 from typing import NamedTuple
 
@@ -66,6 +67,22 @@ def networks(cfg: PPOConfig, action_size: int) -> tuple[GaussianPolicy, ValueNet
     return actor, ValueNet(cfg.critic_hidden, cfg.activation)
 
 
+@dataclass(frozen=True)
+class PPOSpec:
+    """What a PPO program holds fixed, built once from its config (``spec``) and passed to the
+    functions below: the config, the action size, the two networks and the optimiser."""
+
+    cfg: PPOConfig
+    action_size: int
+    actor: GaussianPolicy
+    critic: ValueNet
+    tx: optax.GradientTransformation
+
+
+def spec(cfg: PPOConfig, action_size: int) -> PPOSpec:
+    return PPOSpec(cfg, action_size, *networks(cfg, action_size), optimizer(cfg))
+
+
 def learning_rate_schedule(cfg: PPOConfig) -> optax.Schedule:
     if not cfg.anneal_lr:
         return optax.constant_schedule(cfg.learning_rate)
@@ -93,15 +110,15 @@ def gaussian_entropy(log_std: jax.Array) -> jax.Array:
 
 def init(cfg: PPOConfig, env: TrainEnv, key: jax.Array) -> PPOState:
     key, actor_key, critic_key, env_key = jax.random.split(key, 4)
-    actor, critic = networks(cfg, env.action_size)
+    sp = spec(cfg, env.action_size)
     dummy = jnp.zeros((env.observation_size,))
-    params = {"actor": actor.init(actor_key, dummy), "critic": critic.init(critic_key, dummy)}
+    params = {"actor": sp.actor.init(actor_key, dummy), "critic": sp.critic.init(critic_key, dummy)}
     env_state = jax.vmap(env.reset)(jax.random.split(env_key, cfg.num_envs))
     if cfg.stagger_starts:  # a key folded from env_key: the reset keys stay those of a plain run
         env_state = stagger(env_state, jax.random.fold_in(env_key, 1), env.episode_length)
     return PPOState(
         params=params,
-        opt_state=optimizer(cfg).init(params),
+        opt_state=sp.tx.init(params),
         obs_stats=init_stats(env.observation_size),
         return_stats=init_stats(1),
         discounted_return=jnp.zeros(cfg.num_envs),
@@ -129,8 +146,29 @@ def batch_advantages(cfg: PPOConfig, advantages: jax.Array) -> jax.Array:
     return advantages
 
 
-def _stats(cfg: PPOConfig, state: PPOState) -> RunningStats | None:
+def input_stats(cfg: PPOConfig, state: PPOState) -> RunningStats | None:
+    """The observation statistics the networks see their inputs through (None: raw inputs)."""
     return state.obs_stats if cfg.normalize_obs else None
+
+
+def bootstrap_values(sp: PPOSpec, state: PPOState, traj: Transition) -> jax.Array:
+    """[T, E] values of each step's next observation (the final one where an episode ended),
+    which the advantages bootstrap from."""
+    obs = apply_stats(input_stats(sp.cfg, state), traj.final_obs)
+    return sp.critic.apply(state.params["critic"], obs)
+
+
+def flat_batch(cfg: PPOConfig, traj: Transition, advantages: jax.Array, targets: jax.Array) -> dict:
+    """A rollout [T, E, ...] with its [T, E] advantages and targets as the flat learning batch:
+    leaves [T * E, ...] (obs, action, log_prob, advantage, target)."""
+    flat = lambda x: x.reshape((cfg.batch_size,) + x.shape[2:])
+    return {
+        "obs": flat(traj.obs),
+        "action": flat(traj.action),
+        "log_prob": flat(traj.log_prob),
+        "advantage": flat(advantages),
+        "target": flat(targets),
+    }
 
 
 def normalize_reward(
@@ -146,10 +184,10 @@ def normalize_reward(
     return scaled, stats, jnp.where(done, 0.0, discounted)
 
 
-def rollout(cfg: PPOConfig, env: TrainEnv, state: PPOState) -> tuple[PPOState, Transition]:
+def rollout(sp: PPOSpec, env: TrainEnv, state: PPOState) -> tuple[PPOState, Transition]:
     """Collect ``rollout_steps`` steps from each of ``num_envs`` environments: leaves [T, E, ...]."""
-    actor, critic = networks(cfg, env.action_size)
-    stats = _stats(cfg, state)
+    cfg, actor, critic = sp.cfg, sp.actor, sp.critic
+    stats = input_stats(cfg, state)
 
     def one_step(carry, _):
         ts, key, ret_stats, discounted = carry
@@ -208,9 +246,9 @@ def advantages_and_targets(
     return returns - traj.value, returns
 
 
-def loss(cfg: PPOConfig, action_size: int, params: dict, batch: dict, stats) -> tuple:
+def loss(sp: PPOSpec, params: dict, batch: dict, stats) -> tuple:
     """Total loss L = L_clip + c1 L_VF - c2 S on a minibatch (leaves [N, ...]), with diagnostics."""
-    actor, critic = networks(cfg, action_size)
+    cfg, actor, critic = sp.cfg, sp.actor, sp.critic
     obs = apply_stats(stats, batch["obs"])
     mean, log_std = actor.apply(params["actor"], obs)
     log_prob = gaussian_log_prob(batch["action"], mean, log_std)
@@ -232,11 +270,11 @@ def loss(cfg: PPOConfig, action_size: int, params: dict, batch: dict, stats) -> 
     return total, diag
 
 
-def learn(cfg: PPOConfig, action_size: int, state: PPOState, batch: dict) -> tuple[PPOState, dict]:
+def learn(sp: PPOSpec, state: PPOState, batch: dict) -> tuple[PPOState, dict]:
     """num_epochs passes of num_minibatches Adam steps over a flat batch (leaves [T * E, ...])."""
-    tx = optimizer(cfg)
-    stats = _stats(cfg, state)
-    grad_fn = jax.value_and_grad(partial(loss, cfg, action_size), has_aux=True)
+    cfg, tx = sp.cfg, sp.tx
+    stats = input_stats(cfg, state)
+    grad_fn = jax.value_and_grad(partial(loss, sp), has_aux=True)
 
     def minibatch_step(carry, mb):
         params, opt_state = carry
@@ -261,21 +299,11 @@ def learn(cfg: PPOConfig, action_size: int, state: PPOState, batch: dict) -> tup
 
 def update(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration=None) -> tuple[PPOState, dict]:
     """One iteration: rollout, advantages, learning, statistics. Metrics are scalars."""
-    _, critic = networks(cfg, env.action_size)
-    state, traj = rollout(cfg, env, state)
-    stats = _stats(cfg, state)
-    next_values = critic.apply(state.params["critic"], apply_stats(stats, traj.final_obs))
-    advantages, targets = advantages_and_targets(cfg, traj, next_values)
-    advantages = batch_advantages(cfg, advantages)
-    flat = lambda x: x.reshape((cfg.batch_size,) + x.shape[2:])
-    batch = {
-        "obs": flat(traj.obs),
-        "action": flat(traj.action),
-        "log_prob": flat(traj.log_prob),
-        "advantage": flat(advantages),
-        "target": flat(targets),
-    }
-    new_state, diag = learn(cfg, env.action_size, state, batch)
+    sp = spec(cfg, env.action_size)
+    state, traj = rollout(sp, env, state)
+    advantages, targets = advantages_and_targets(cfg, traj, bootstrap_values(sp, state, traj))
+    batch = flat_batch(cfg, traj, batch_advantages(cfg, advantages), targets)
+    new_state, diag = learn(sp, state, batch)
     if cfg.normalize_obs:
         new_state = new_state.replace(obs_stats=update_stats(state.obs_stats, batch["obs"]))
 
@@ -292,7 +320,9 @@ def update(cfg: PPOConfig, env: TrainEnv, state: PPOState, iteration=None) -> tu
         "episodes": new_state.episodes,
         **ep,
         **diag,
-        "explained_variance": ops.explained_variance(flat(traj.value), batch["target"]),
+        "explained_variance": ops.explained_variance(
+            traj.value.reshape(cfg.batch_size), batch["target"]
+        ),
         "learning_rate": learning_rate_schedule(cfg)(opt_count),
         "diverged": new_state.diverged,
     }
@@ -306,7 +336,7 @@ def policy_of(state: PPOState) -> dict:
 
 def act_policy(cfg: PPOConfig, action_size: int, policy: dict, obs: jax.Array):
     """The policy's mean action, clipped to the bounds: obs [N, D] -> [N, A]."""
-    actor, _ = networks(cfg, action_size)
+    actor = spec(cfg, action_size).actor
     stats = policy["obs_stats"] if cfg.normalize_obs else None
     mean, _ = actor.apply(policy["actor"], apply_stats(stats, obs))
     return jnp.clip(mean, -1.0, 1.0)

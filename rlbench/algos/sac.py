@@ -16,15 +16,7 @@ import jax.numpy as jnp
 from flax import struct
 
 from rlbench import training
-from rlbench.algos.sac_learner import (
-    Noise,
-    SACLearner,
-    learn,
-    networks,
-    optimizer,
-    sample_action,
-    temperature_optimizer,
-)
+from rlbench.algos.sac_learner import Noise, SACLearner, SACSpec, learn, sample_action, spec
 from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample, sample_n_step
 from rlbench.config import SACConfig
 from rlbench.envs import TimeStep, TrainEnv
@@ -79,11 +71,11 @@ def shaped_reward(cfg: SACConfig, nxt: TimeStep) -> jax.Array:
 
 def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
     key, actor_key, critic_key, env_key = jax.random.split(key, 4)
-    actor, critic = networks(cfg, env.action_size)
+    sp = spec(cfg, env.action_size)
     obs = jnp.zeros((env.observation_size,))
     act = jnp.zeros((env.action_size,))
-    actor_params = actor.init(actor_key, obs)
-    critic_params = critic.init(critic_key, obs, act)
+    actor_params = sp.actor.init(actor_key, obs)
+    critic_params = sp.critic.init(critic_key, obs, act)
     env_state = jax.vmap(env.reset)(jax.random.split(env_key, cfg.num_envs))
     example = transition_row(
         env_state,
@@ -93,15 +85,14 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
         cfg.n_step,
     )
     log_alpha = jnp.log(jnp.float32(cfg.init_alpha))
-    tx = optimizer(cfg)
     learner = SACLearner(
         actor_params=actor_params,
         critic_params=critic_params,
         target_critic_params=critic_params,
         log_alpha=log_alpha,
-        actor_opt=tx.init(actor_params),
-        critic_opt=tx.init(critic_params),
-        alpha_opt=temperature_optimizer(cfg).init(log_alpha),
+        actor_opt=sp.tx.init(actor_params),
+        critic_opt=sp.tx.init(critic_params),
+        alpha_opt=sp.alpha_tx.init(log_alpha),
     )
     return SACState(
         learner=learner,
@@ -114,13 +105,13 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
     )
 
 
-def gradient_update(cfg: SACConfig, action_size: int, buffer: ReplayBuffer, carry, _=None):
+def gradient_update(sp: SACSpec, buffer: ReplayBuffer, carry, _=None):
     """One SAC update on a fresh minibatch of ``buffer``, its randomness split off the key.
     carry = (learner, key) -> ((learner, key), metrics of scalars)."""
     learner, key = carry
     key, sample_key, critic_key, actor_key = jax.random.split(key, 4)
-    batch = draw(cfg, buffer, sample_key, cfg.batch_size)
-    learner, metrics = learn(cfg, action_size, learner, batch, critic_key, actor_key)
+    batch = draw(sp.cfg, buffer, sample_key, sp.cfg.batch_size)
+    learner, metrics = learn(sp, learner, batch, critic_key, actor_key)
     return (learner, key), metrics
 
 
@@ -135,23 +126,24 @@ def draw_block(cfg: SACConfig, action_size: int, buffer: ReplayBuffer, key: jax.
     return batch, jax.random.normal(noise_key, (u, 2, b, action_size))
 
 
-def block_update(cfg: SACConfig, action_size: int, learner: SACLearner, xs):
+def block_update(sp: SACSpec, learner: SACLearner, xs):
     """One SAC update on a minibatch and noise drawn ahead (``draw_block``): xs = (batch with
     leaves [B, ...], noise [2, B, A]) -> (learner, metrics of scalars)."""
     batch, noise = xs
-    return learn(cfg, action_size, learner, batch, Noise(noise[0]), Noise(noise[1]))
+    return learn(sp, learner, batch, Noise(noise[0]), Noise(noise[1]))
 
 
-def updates(cfg: SACConfig, action_size: int, state: SACState):
+def updates(sp: SACSpec, state: SACState):
     """A vectorised step's updates_per_step updates. -> ((learner, key), metrics [U])."""
+    cfg = sp.cfg
     if cfg.block_sampling:
         key, block_key = jax.random.split(state.key)
-        xs = draw_block(cfg, action_size, state.buffer, block_key)
-        step = partial(block_update, cfg, action_size)
+        xs = draw_block(cfg, sp.action_size, state.buffer, block_key)
+        step = partial(block_update, sp)
         learner, m = jax.lax.scan(step, state.learner, xs, unroll=cfg.update_unroll)
         return (learner, key), m
     return jax.lax.scan(
-        partial(gradient_update, cfg, action_size, state.buffer),
+        partial(gradient_update, sp, state.buffer),
         (state.learner, state.key),
         None,
         length=cfg.updates_per_step,
@@ -159,12 +151,12 @@ def updates(cfg: SACConfig, action_size: int, state: SACState):
     )
 
 
-def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions):
+def env_step(sp: SACSpec, env: TrainEnv, state: SACState, random_actions):
     """Step every environment once and store the transitions; returns (state, ended-episode info).
 
     random_actions: a Python bool, or a traced [] bool (the warm-up decided inside the program;
     both actions are drawn from the same key, so either choice matches the static one)."""
-    actor, _ = networks(cfg, env.action_size)
+    cfg = sp.cfg
     key, act_key = jax.random.split(state.key)
     ts = state.env_state
 
@@ -172,7 +164,7 @@ def env_step(cfg: SACConfig, env: TrainEnv, state: SACState, random_actions):
         return jax.random.uniform(act_key, (cfg.num_envs, env.action_size), minval=-1, maxval=1)
 
     def policy():
-        return sample_action(actor, state.learner.actor_params, ts.obs, act_key)[0]
+        return sample_action(sp.actor, state.learner.actor_params, ts.obs, act_key)[0]
 
     if isinstance(random_actions, bool):
         action = uniform() if random_actions else policy()
@@ -192,7 +184,7 @@ def keep_if(learning: jax.Array, new, old):
     return jax.tree.map(lambda n, o: jnp.where(learning, n, o), new, old)
 
 
-def _iteration(cfg: SACConfig, env: TrainEnv, learning: jax.Array, state: SACState):
+def _iteration(sp: SACSpec, env: TrainEnv, learning: jax.Array, state: SACState):
     """One logged iteration, warm-up or learning as ``learning`` ([] bool) says. One program
     serves both: the warm-up's updates are computed and discarded (``keep_if`` on the learner
     and its key; the replay buffer never passes through the select), which costs
@@ -202,8 +194,8 @@ def _iteration(cfg: SACConfig, env: TrainEnv, learning: jax.Array, state: SACSta
     buffer every step on the CPU (docs/performance.md)."""
 
     def vec_step(state, _):
-        state, ended = env_step(cfg, env, state, random_actions=~learning)
-        new, m = updates(cfg, env.action_size, state)
+        state, ended = env_step(sp, env, state, random_actions=~learning)
+        new, m = updates(sp, state)
         learner, key = keep_if(learning, new, (state.learner, state.key))
         state = state.replace(learner=learner, key=key)
         # the warm-up logs no losses, and the temperature it starts from
@@ -215,7 +207,7 @@ def _iteration(cfg: SACConfig, env: TrainEnv, learning: jax.Array, state: SACSta
         return state, (ended, m)
 
     state, ((done, ret, length), m) = jax.lax.scan(
-        vec_step, state, None, length=cfg.env_steps_per_iter_per_env
+        vec_step, state, None, length=sp.cfg.env_steps_per_iter_per_env
     )
     return state, done, ret, length, jax.tree.map(jnp.mean, m)
 
@@ -225,7 +217,7 @@ def update(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> tuple[S
     index) below ``warmup_iterations`` is warm-up."""
     # an array even for a Python int (then ~ is a logical not, never -1 or -2)
     learning = jnp.asarray(iteration) >= cfg.warmup_iterations
-    state, done, ret, length, learn_m = _iteration(cfg, env, learning, state)
+    state, done, ret, length, learn_m = _iteration(spec(cfg, env.action_size), env, learning, state)
     learner = state.learner
     finite = training.all_finite((learner.actor_params, learner.critic_params, learner.log_alpha))
     learn_m = {**learn_m, "buffer_size": state.buffer.size * cfg.num_envs}
@@ -239,8 +231,7 @@ def policy_of(state: SACState) -> dict:
 
 def act_policy(cfg: SACConfig, action_size: int, policy: dict, obs: jax.Array):
     """tanh of the policy mean: obs [N, D] -> [N, A]."""
-    actor, _ = networks(cfg, action_size)
-    mean, _ = actor.apply(policy["actor"], obs)
+    mean, _ = spec(cfg, action_size).actor.apply(policy["actor"], obs)
     return jnp.tanh(mean)
 
 
