@@ -148,6 +148,22 @@ def _algorithm_options() -> list[str]:
     return lines
 
 
+def preset_patterns(env_names) -> list[str]:
+    """The presets in configs/experiment/, each environment's copies of one preset as one
+    ``<name>_<env>`` entry: paper_sac_<env>, quick, ..."""
+    import importlib.resources
+
+    folder = importlib.resources.files(CONFIG_MODULE) / "experiment"
+    stems = sorted(f.name[: -len(".yaml")] for f in folder.iterdir() if f.name.endswith(".yaml"))
+    out = []
+    for stem in stems:
+        env = next((e for e in env_names if stem.endswith("_" + e)), None)
+        name = stem if env is None else stem[: -len(env)] + "<env>"
+        if name not in out:
+            out.append(name)
+    return out
+
+
 def help_text() -> str:
     from rlbench.envs import ENV_NAMES
 
@@ -161,7 +177,7 @@ def help_text() -> str:
         "Groups:",
         f"  algo        {' | '.join(C.algo_names())}",
         f"  env         {' | '.join(ENV_NAMES)}",
-        "  experiment  paper_<algo>_<env> | tuned_<algo>_<env> | fast_sac_<env> | brax_sac_<env> | zoo_ppo_halfcheetah | quick",
+        f"  experiment  {' | '.join(preset_patterns(ENV_NAMES))}",
         "",
         "Run options:",
         *_options(C.RunConfig, "", skip=("algo", "sweep")),

@@ -2,10 +2,12 @@
 the presets build with the values their comments state."""
 
 import dataclasses
+import os
 
 import pytest
 
 from rlbench import cli
+from rlbench import config as C
 from rlbench.config import ALGORITHMS, PPOConfig, RunConfig, SACConfig, build_configs, config_dict
 
 
@@ -191,8 +193,28 @@ def test_bad_values_name_their_field(overrides, field):
     assert field in message and "\n" not in message, message
 
 
-def test_help_is_generated_from_the_fields_and_their_comments():
+def test_help_is_generated_from_the_fields_and_their_help():
     text = cli.help_text()
     assert "algo.gae_lambda=0.95" in text and "GAE lambda" in text
     assert "algo.target_entropy=null" in text and "minus the action dimension" in text
     assert "seeds=5" in text and "deterministic=false" in text
+    # every field of every record has its help line (rlbench.config.option)
+    for cls in (C.RunConfig, C.EnvConfig, C.PPOConfig, C.SACConfig):
+        missing = [k for k, v in cli.field_help(cls).items() if not v]
+        assert not missing, (cls.__name__, missing)
+
+
+def test_help_names_every_preset_file():
+    """The experiment group lists configs/experiment/ itself: each file is a listed name or a
+    listed <name>_<env> pattern with one of the environments."""
+    from rlbench.envs import ENV_NAMES
+
+    line = next(x for x in cli.help_text().splitlines() if x.startswith("  experiment"))
+    listed = line.split(None, 1)[1].split(" | ")
+    folder = os.path.join(os.path.dirname(os.path.dirname(__file__)), "configs", "experiment")
+    for f in os.listdir(folder):
+        stem = f.removesuffix(".yaml")
+        covered = stem in listed or any(
+            stem == p.replace("<env>", e) for p in listed for e in ENV_NAMES
+        )
+        assert covered, (stem, listed)
