@@ -51,8 +51,7 @@ def load_run(run_dir: str) -> LoadedRun:
 
     from rlbench import checkpoint, envs, results
     from rlbench.config import ConfigError, algorithms, build_configs
-    from rlbench.parallel import over_seeds
-    from rlbench.sweep import trial_keys
+    from rlbench.sweep import state_like
 
     try:
         run_cfg, algo_cfg = build_configs(results.read_config(run_dir))
@@ -60,10 +59,8 @@ def load_run(run_dir: str) -> LoadedRun:
         raise results.RunFileError(f"{os.path.join(run_dir, 'config.yaml')}: {e}") from None
     env = envs.from_config(run_cfg.env)
     algo = algorithms()[run_cfg.algo].load()
-    # Only the state's structure, shapes and dtypes are needed to read the file into: trace the
-    # initialisation, do not compile and run it.
-    # (a swept run's trials have the shapes of a plain run's seeds: no swept field shapes them)
-    like = jax.eval_shape(over_seeds(lambda k: algo.init(algo_cfg, env, k)), trial_keys(run_cfg))
+    # only the state's structure, shapes and dtypes are needed to read the file into
+    like = state_like(algo, algo_cfg, env, run_cfg)
     if os.path.exists(os.path.join(run_dir, results.POLICY_FILE)):
         policy = results.read_policy(run_dir, algo.policy_of(like))
     elif checkpoint.exists(os.path.join(run_dir, "checkpoint")):

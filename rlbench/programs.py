@@ -25,12 +25,12 @@ class Programs:
 
         self.placement, self.algo, self.algo_cfg, self.env = placement, algo, algo_cfg, env
         self.wait = wait
-        keys, values = sweep.trial_keys(run_cfg), sweep.trial_values(run_cfg)
-        self.inputs = (keys,) if values is None else (keys, values)
+        self.run_cfg = run_cfg
+        self.inputs = sweep.trial_inputs(run_cfg)
         self.batched = len(self.inputs)
+        self._swept = self.batched == 2
         # a swept run's values ride beside its state in every chunk (never donated)
-        self._per_trial = () if values is None else (placement.put(values),)
-        self._swept = values is not None
+        self._per_trial = (placement.put(self.inputs[1]),) if self._swept else ()
         self._chunks: dict = {}
         self._init = None
 
@@ -51,10 +51,10 @@ class Programs:
         return over_seeds(fn, self.batched)
 
     def state_like(self):
-        """The trials' state as shapes and dtypes (``jax.eval_shape`` of the initialisation)."""
-        import jax
+        """The trials' state as shapes and dtypes (``sweep.state_like``)."""
+        from rlbench import sweep
 
-        return jax.eval_shape(self._init_fn(), *self.inputs)
+        return sweep.state_like(self.algo, self.algo_cfg, self.env, self.run_cfg)
 
     def init(self):
         """Every trial's initial state, placed on the devices (compiled on the first call)."""

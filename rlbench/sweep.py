@@ -73,6 +73,24 @@ def chunk_fn(algo, cfg, env, num: int, swept: bool):
     )
 
 
+def trial_inputs(run_cfg) -> tuple:
+    """What every trial's initialisation takes: (keys,) for a plain run, (keys, values) for a
+    swept one (leaves [trials, ...])."""
+    values = trial_values(run_cfg)
+    keys = trial_keys(run_cfg)
+    return (keys,) if values is None else (keys, values)
+
+
+def state_like(algo, cfg, env, run_cfg):
+    """Every trial's state as shapes and dtypes: ``jax.eval_shape`` of the initialisation,
+    traced, never compiled (what a checkpoint or policy file is read into)."""
+    from rlbench.parallel import over_seeds
+
+    inputs = trial_inputs(run_cfg)
+    fn = over_seeds(init_fn(algo, cfg, env, swept=len(inputs) == 2), len(inputs))
+    return jax.eval_shape(fn, *inputs)
+
+
 def summary(run_cfg, final_per_trial: list) -> dict:
     """summary.json's account of a swept run ({} for a plain run): the trial count, the swept
     values, what each trial is (``final_return_per_seed`` lists the trials in this order) and,
