@@ -135,7 +135,7 @@ def sac_vs_ppo(runs: list[dict]) -> str:
                 continue
             p, lo, hi = stats.probability_of_improvement_ci(fx, fy)
             lines.append(
-                f"| {env} | {label(ax)} ({name(x)}) > {ay} ({name(y)}) | "
+                f"| {env} | {label(ax)} ({name(x)}) > {label(ay)} ({name(y)}) | "
                 f"{p:.2f} [{lo:.2f}, {hi:.2f}] |"
             )
     return "\n".join(lines) if len(lines) > 2 else "No environment has runs of two algorithms."

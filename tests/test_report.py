@@ -101,8 +101,8 @@ def test_sac_against_each_ppo_run_of_its_environment_by_name():
         fake("/r/ppo_hc", "ppo", "halfcheetah", [1.0, 2.0, 3.0]),
     ]
     text = sac_vs_ppo(runs)
-    assert "| hopper | SAC (sac_hopper) > ppo (ppo_fast) | 1.00 [1.00, 1.00] |" in text
-    assert "| hopper | SAC (sac_hopper) > ppo (ppo_strict) | 0.00 [0.00, 0.00] |" in text
+    assert "| hopper | SAC (sac_hopper) > PPO (GAE) (ppo_fast) | 1.00 [1.00, 1.00] |" in text
+    assert "| hopper | SAC (sac_hopper) > PPO (GAE) (ppo_strict) | 0.00 [0.00, 0.00] |" in text
     assert "ppo_hc" not in text
 
 

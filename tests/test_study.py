@@ -66,7 +66,7 @@ def check_quick_study(root) -> None:
         np.testing.assert_allclose(np.asarray(g["mjx_returns"])[:, 0], final)  # the same policies
         assert f"| {label} | {report.ret(g['mjx_mean'])} ± {report.ret(g['mjx_std'])} |" in text
         assert os.path.getsize(os.path.join(run, "videos", "mosaic.mp4")) > 1000
-    assert "SAC (sac_halfcheetah) > ppo (ppo_halfcheetah)" in text
+    assert "SAC (sac_halfcheetah) > PPO (GAE) (ppo_halfcheetah)" in text
     assert os.path.exists(os.path.join(d, "curves_halfcheetah.png"))
     record = json.load(open(os.path.join(d, "study.json")))
     assert record["plan"]["study"] == "quick" and record["wall_seconds"] > 0
