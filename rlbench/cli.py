@@ -1,6 +1,6 @@
 """Where hydra meets rlbench: the typed schema made from ``rlbench.config``'s dataclasses (so
 hydra itself refuses unknown keys and wrong types), ``--help`` generated from their fields and
-comments, composition of command lines, and every refusal as one line naming the field.
+help lines, composition of command lines, and every refusal as one line naming the field.
 
 The configuration files are the package ``rlbench.configs`` (the top-level ``configs/`` folder,
 shipped inside the wheel), so every command runs from an installed package too.
@@ -115,7 +115,7 @@ RUN_EXTRA_HELP = {
 
 
 def _options(cls, prefix: str, skip=()) -> list[str]:
-    comments = field_help(cls)
+    helps = field_help(cls)
     lines = []
     for f in dataclasses.fields(cls):
         if f.name in skip or f.name == "env":
@@ -128,7 +128,7 @@ def _options(cls, prefix: str, skip=()) -> list[str]:
             if isinstance(default, bool)
             else default
         )
-        lines.append(f"  {prefix}{f.name}={default}".ljust(34) + "  " + comments.get(f.name, ""))
+        lines.append(f"  {prefix}{f.name}={default}".ljust(34) + "  " + helps.get(f.name, ""))
     return lines
 
 

@@ -1,8 +1,9 @@
 """Typed, frozen configuration records, their checks, and the table of algorithms.
 
 The dataclasses are the one source of defaults: hydra's schema (``rlbench.cli``) and the
-generated ``--help`` are made from their fields and each field's help (``option``). Every check names
-its field and what is allowed, and runs when a record is built, before anything is traced.
+generated ``--help`` are made from their fields and each field's help line (``option``). Every
+check names its field and what is allowed, and runs when a record is built, before anything is
+traced.
 """
 
 from __future__ import annotations

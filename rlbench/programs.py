@@ -45,10 +45,8 @@ class Programs:
 
     def _init_fn(self):
         from rlbench import sweep
-        from rlbench.parallel import over_seeds
 
-        fn = sweep.init_fn(self.algo, self.algo_cfg, self.env, self._swept)
-        return over_seeds(fn, self.batched)
+        return sweep.init_over_trials(self.algo, self.algo_cfg, self.env, self.batched)
 
     def state_like(self):
         """The trials' state as shapes and dtypes (``sweep.state_like``)."""

@@ -81,14 +81,19 @@ def trial_inputs(run_cfg) -> tuple:
     return (keys,) if values is None else (keys, values)
 
 
+def init_over_trials(algo, cfg, env, batched: int):
+    """Every trial's initialisation, vmapped (``over_seeds``): the ``trial_inputs`` of a plain
+    (``batched`` 1) or swept (2) run -> state with leaves [trials, ...]."""
+    from rlbench.parallel import over_seeds
+
+    return over_seeds(init_fn(algo, cfg, env, swept=batched == 2), batched)
+
+
 def state_like(algo, cfg, env, run_cfg):
     """Every trial's state as shapes and dtypes: ``jax.eval_shape`` of the initialisation,
     traced, never compiled (what a checkpoint or policy file is read into)."""
-    from rlbench.parallel import over_seeds
-
     inputs = trial_inputs(run_cfg)
-    fn = over_seeds(init_fn(algo, cfg, env, swept=len(inputs) == 2), len(inputs))
-    return jax.eval_shape(fn, *inputs)
+    return jax.eval_shape(init_over_trials(algo, cfg, env, len(inputs)), *inputs)
 
 
 def summary(run_cfg, final_per_trial: list) -> dict:
