@@ -229,6 +229,11 @@ class SACConfig(OffPolicySchedule):
     target_entropy: float | None = option(None, "null: minus the action dimension")
     max_grad_norm: float = option(0.0, "global-norm gradient clip; 0 disables")
     reward_scale: float = option(1.0, "multiplies the learner's rewards (returns are reported raw)")
+    # standardising observations by running statistics puts every body's inputs on one scale,
+    # which every massively parallel SAC/TD3 recipe does (FastTD3, PQL, Brax); off in the study
+    normalize_obs: bool = option(
+        False, "running mean/var observation normalisation (actor and critics; in policy.msgpack)"
+    )
     modified_reward: bool = option(False, "the study's shaping: +1 if the torso z >= 0, else -2")
     log_every: int = option(
         1000, 'environment steps per seed between rows of metrics ("an iteration")'

@@ -406,3 +406,47 @@ def test_sac_with_three_step_returns_learns_the_probe_task():
     assert np.nanmean(r[:, -3:]) > np.nanmean(r[:, :2]) + 10
     assert np.nanmean(np.asarray(m["eval_return"])[:, -1]) > 40
     assert not np.asarray(m["diverged"]).any()
+
+
+def test_sac_normalize_obs_standardises_what_it_acts_on_and_learns_from():
+    """With normalize_obs the running statistics are those of every observation acted on (the
+    buffer's obs rows, which hold exactly them), each minibatch reaches the learner standardised
+    by them, and the policy file carries them so that acting outside training uses them too.
+    Off, the state and the policy file are as they always were (no statistics)."""
+    from dataclasses import replace
+
+    from rlbench.normalize import apply_stats
+
+    cfg = replace(SAC_CFG, normalize_obs=True)
+    state = sac.init(cfg, ENV, jax.random.PRNGKey(3))
+    state, _ = jax.jit(partial(sac.update, cfg, ENV))(state, 0)  # warm-up: buffer rows only
+    rows = np.asarray(state.buffer.data["obs"][: int(state.buffer.size)]).reshape(
+        -1, ENV.observation_size
+    )
+    stats = state.obs_stats
+    np.testing.assert_allclose(float(stats.count), rows.shape[0] + 1e-4, rtol=1e-6)
+    np.testing.assert_allclose(stats.mean, rows.mean(0), rtol=1e-4, atol=1e-6)
+    np.testing.assert_allclose(stats.var, rows.var(0), rtol=1e-3, atol=1e-6)
+
+    key = jax.random.PRNGKey(4)
+    raw = sac.draw(cfg, state.buffer, key, 16)
+    std = sac.draw(cfg, state.buffer, key, 16, stats)
+    for k in ("obs", "next_obs"):
+        want = np.clip((raw[k] - stats.mean) / np.sqrt(stats.var + 1e-8), -10, 10)
+        np.testing.assert_allclose(std[k], want, rtol=1e-5, atol=1e-6)
+    np.testing.assert_array_equal(std["action"], raw["action"])
+
+    policy = sac.policy_of(state)
+    assert set(policy) == {"actor", "obs_stats"}
+    obs = jnp.asarray(rows[:5])
+    mean, _ = sac_learner.spec(cfg, ENV.action_size).actor.apply(
+        policy["actor"], apply_stats(stats, obs)
+    )
+    np.testing.assert_allclose(
+        sac.act_policy(cfg, ENV.action_size, policy, obs), np.tanh(mean), rtol=1e-6
+    )
+
+    plain = sac.init(SAC_CFG, ENV, jax.random.PRNGKey(3))
+    assert plain.obs_stats is None and set(sac.policy_of(plain)) == {"actor"}
+    same_leaves = len(jax.tree.leaves(plain)) == len(jax.tree.leaves(state)) - 3
+    assert same_leaves  # the three statistics' leaves are all that normalisation adds

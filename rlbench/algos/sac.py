@@ -20,6 +20,7 @@ from rlbench.algos.sac_learner import Noise, SACLearner, SACSpec, learn, sample_
 from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample, sample_n_step
 from rlbench.config import SACConfig
 from rlbench.envs import TimeStep, TrainEnv
+from rlbench.normalize import RunningStats, apply_stats, init_stats, update_stats
 
 
 @struct.dataclass
@@ -34,6 +35,9 @@ class SACState:
     env_steps: jax.Array  # [] int32
     episodes: jax.Array  # [] int32
     diverged: jax.Array  # [] bool
+    # running statistics of the observations acted on (normalize_obs), else None; the buffer
+    # keeps raw observations, standardised by the current statistics when a batch is drawn
+    obs_stats: RunningStats | None = None
 
 
 def transition_row(
@@ -53,11 +57,31 @@ def transition_row(
     return row
 
 
-def draw(cfg: SACConfig, buffer: ReplayBuffer, key: jax.Array, batch_size: int) -> dict:
-    """A minibatch of ``batch_size`` transitions (n-step ones if cfg.n_step > 1); leaves [B, ...]."""
+def standardized(batch: dict, stats: RunningStats | None) -> dict:
+    """The batch with ``obs`` and ``next_obs`` standardised by ``stats`` (unchanged for None)."""
+    if stats is None:
+        return batch
+    return {
+        **batch,
+        "obs": apply_stats(stats, batch["obs"]),
+        "next_obs": apply_stats(stats, batch["next_obs"]),
+    }
+
+
+def draw(
+    cfg: SACConfig,
+    buffer: ReplayBuffer,
+    key: jax.Array,
+    batch_size: int,
+    stats: RunningStats | None = None,
+) -> dict:
+    """A minibatch of ``batch_size`` transitions (n-step ones if cfg.n_step > 1), its
+    observations standardised by ``stats`` where given; leaves [B, ...]."""
     if cfg.n_step > 1:
-        return sample_n_step(buffer, key, batch_size, cfg.n_step, cfg.gamma)
-    return sample(buffer, key, batch_size)
+        batch = sample_n_step(buffer, key, batch_size, cfg.n_step, cfg.gamma)
+    else:
+        batch = sample(buffer, key, batch_size)
+    return standardized(batch, stats)
 
 
 def shaped_reward(cfg: SACConfig, nxt: TimeStep) -> jax.Array:
@@ -102,26 +126,34 @@ def init(cfg: SACConfig, env: TrainEnv, key: jax.Array) -> SACState:
         env_steps=jnp.zeros((), jnp.int32),
         episodes=jnp.zeros((), jnp.int32),
         diverged=jnp.zeros((), bool),
+        obs_stats=init_stats(env.observation_size) if cfg.normalize_obs else None,
     )
 
 
-def gradient_update(sp: SACSpec, buffer: ReplayBuffer, carry, _=None):
-    """One SAC update on a fresh minibatch of ``buffer``, its randomness split off the key.
+def gradient_update(sp: SACSpec, buffer: ReplayBuffer, carry, _=None, stats=None):
+    """One SAC update on a fresh minibatch of ``buffer`` (observations standardised by
+    ``stats`` where given), its randomness split off the key.
     carry = (learner, key) -> ((learner, key), metrics of scalars)."""
     learner, key = carry
     key, sample_key, critic_key, actor_key = jax.random.split(key, 4)
-    batch = draw(sp.cfg, buffer, sample_key, sp.cfg.batch_size)
+    batch = draw(sp.cfg, buffer, sample_key, sp.cfg.batch_size, stats)
     learner, metrics = learn(sp, learner, batch, critic_key, actor_key)
     return (learner, key), metrics
 
 
-def draw_block(cfg: SACConfig, action_size: int, buffer: ReplayBuffer, key: jax.Array):
+def draw_block(
+    cfg: SACConfig,
+    action_size: int,
+    buffer: ReplayBuffer,
+    key: jax.Array,
+    stats: RunningStats | None = None,
+):
     """Every minibatch and all the policy noise one vectorised step's updates_per_step updates
     use, drawn at once (one gather from the buffer instead of one per update): (batch with
     leaves [U, B, ...], noise [U, 2, B, A]); the same distribution as per-update draws."""
     sample_key, noise_key = jax.random.split(key)
     u, b = cfg.updates_per_step, cfg.batch_size
-    flat = draw(cfg, buffer, sample_key, u * b)
+    flat = draw(cfg, buffer, sample_key, u * b, stats)
     batch = jax.tree.map(lambda x: x.reshape((u, b) + x.shape[1:]), flat)
     return batch, jax.random.normal(noise_key, (u, 2, b, action_size))
 
@@ -138,12 +170,12 @@ def updates(sp: SACSpec, state: SACState):
     cfg = sp.cfg
     if cfg.block_sampling:
         key, block_key = jax.random.split(state.key)
-        xs = draw_block(cfg, sp.action_size, state.buffer, block_key)
+        xs = draw_block(cfg, sp.action_size, state.buffer, block_key, state.obs_stats)
         step = partial(block_update, sp)
         learner, m = jax.lax.scan(step, state.learner, xs, unroll=cfg.update_unroll)
         return (learner, key), m
     return jax.lax.scan(
-        partial(gradient_update, sp, state.buffer),
+        partial(gradient_update, sp, state.buffer, stats=state.obs_stats),
         (state.learner, state.key),
         None,
         length=cfg.updates_per_step,
@@ -159,12 +191,16 @@ def env_step(sp: SACSpec, env: TrainEnv, state: SACState, random_actions):
     cfg = sp.cfg
     key, act_key = jax.random.split(state.key)
     ts = state.env_state
+    stats = state.obs_stats
+    if stats is not None:  # the statistics include the observations about to be acted on
+        stats = update_stats(stats, ts.obs)
 
     def uniform():
         return jax.random.uniform(act_key, (cfg.num_envs, env.action_size), minval=-1, maxval=1)
 
     def policy():
-        return sample_action(sp.actor, state.learner.actor_params, ts.obs, act_key)[0]
+        obs = apply_stats(stats, ts.obs)
+        return sample_action(sp.actor, state.learner.actor_params, obs, act_key)[0]
 
     if isinstance(random_actions, bool):
         action = uniform() if random_actions else policy()
@@ -174,7 +210,11 @@ def env_step(sp: SACSpec, env: TrainEnv, state: SACState, random_actions):
     row = transition_row(ts, nxt, action, shaped_reward(cfg, nxt), cfg.n_step)
     buffer = insert(state.buffer, row)
     state = state.replace(
-        buffer=buffer, env_state=nxt, key=key, env_steps=state.env_steps + cfg.num_envs
+        buffer=buffer,
+        env_state=nxt,
+        key=key,
+        env_steps=state.env_steps + cfg.num_envs,
+        obs_stats=stats,
     )
     return state, (nxt.done, nxt.done_return, nxt.done_length)
 
@@ -225,12 +265,17 @@ def update(cfg: SACConfig, env: TrainEnv, state: SACState, iteration) -> tuple[S
 
 
 def policy_of(state: SACState) -> dict:
-    """What acting needs and nothing more (the run's small ``policy.msgpack``; no buffer)."""
-    return {"actor": state.learner.actor_params}
+    """What acting needs and nothing more (the run's small ``policy.msgpack``; no buffer): the
+    actor, and the observation statistics where the run normalises observations."""
+    policy = {"actor": state.learner.actor_params}
+    if state.obs_stats is not None:
+        policy["obs_stats"] = state.obs_stats
+    return policy
 
 
 def act_policy(cfg: SACConfig, action_size: int, policy: dict, obs: jax.Array):
     """tanh of the policy mean: obs [N, D] -> [N, A]."""
+    obs = apply_stats(policy.get("obs_stats") if cfg.normalize_obs else None, obs)
     mean, _ = spec(cfg, action_size).actor.apply(policy["actor"], obs)
     return jnp.tanh(mean)
 
