@@ -109,14 +109,62 @@ def run_rows(dirs: list[str] | None = None) -> list[str]:
             gym = episodes = "not checked"
         wall = s["compile_seconds"] + s["run_seconds"]
         steps = f"{s['env_steps_per_seed']:,}" + ("" if s["complete"] else " (stopped)")
+        digest = "" if os.path.exists(os.path.join(d, "policy.msgpack")) else " (sha256)"
         rows.append(
-            f"| [{rel}](../benchmarks/results/{rel}/) | {s['algo']} | {s['env']} | {_form(cfg)} "
+            f"| [{rel}](../benchmarks/results/{rel}/){digest} | {s['algo']} | {s['env']} | {_form(cfg)} "
             f"| {_solver(cfg)} | {s['seeds']} | {steps} "
             f"| {_pm(s['final_return_mean'], s['final_return_std'])} | {gym} | {episodes} "
             f"| {s['device']['device_kind']} | {s['compile_seconds']:,.0f} + {s['run_seconds']:,.0f} "
             f"| {wall / s['seeds']:,.0f} | {s['date'][:10]} | {s['git_revision'][:7]} |"
         )
     return rows
+
+
+# runs removed because a later committed run answers the same question: (removed, by, why)
+REPLACED = (
+    (
+        "runs/paper_sac_hopper_x64_4x8_1m_h100, runs/paper_sac_halfcheetah_x64_4x8_1m_h200",
+        "studies/paper_10_h100/sac_hopper, sac_halfcheetah",
+        "the same preset at 10 seeds; the first five of its seeds are the 5-seed comparison",
+    ),
+    (
+        "runs/paper_ppo_hopper_x256_4x8_h200, paper_ppo_halfcheetah_x256_4x8_grid_h200, "
+        "paper_ppo_base_hopper_x64_4x8_1m_h100, paper_ppo_base_halfcheetah_x64_4x8_h200",
+        "studies/paper_10_h100/ppo_*, ppo_base_*",
+        "the study's GPU PPO forms at 10 seeds, at a later commit",
+    ),
+    (
+        "report_hopper_study_1m/, report_halfcheetah_study_1m/",
+        "studies/paper_10_h100/report.md",
+        "the 5-seed reports of the runs above",
+    ),
+    (
+        "runs/paper_sac_hopper_400k_cpu, runs/paper_sac_halfcheetah_300k_cpu",
+        "studies/paper_10_h100/sac_hopper, sac_halfcheetah",
+        "the study's SAC at 2 seeds and 300-400k steps on a CPU; the study at 10 seeds and 1M",
+    ),
+)
+
+
+def replaced_section() -> list[str]:
+    """Which removed runs which committed ones replace, and how a run without its policy file
+    is marked."""
+    lines = [
+        "A run marked (sha256) keeps its policy's digest (`policy.sha256`) instead of the file: "
+        "a run kept for its curve (stopped runs, a same-card timing reference) or a byte-identical "
+        "twin (`determinism_.../deterministic_b` has `deterministic_a`'s digest, which is the "
+        "determinism claim). Its Gymnasium column is its replay as recorded. The results folder is "
+        "held to 20 MiB (`tests/test_results.py`) so that a GPU call carries it; "
+        "`benchmarks/commit_run.py` copies a run in its committed form.",
+        "",
+        "### Replaced runs",
+        "",
+        "| removed | replaced by | why |",
+        "|---|---|---|",
+        *(f"| {a} | {b} | {why} |" for a, b, why in REPLACED),
+        "",
+    ]
+    return lines
 
 
 def record_rows() -> list[str]:
@@ -155,7 +203,7 @@ def shape_rows() -> list[tuple[str, int, int, list[float]]]:
 
 ABLATION = "runs/ppo_hopper_ablation_h200"
 # the one-environment form and the study's GPU form at an earlier commit, beside the ablation
-REFERENCES = ("runs/paper_ppo_hopper_cpu", "runs/paper_ppo_hopper_x256_4x8_h200")
+REFERENCES = ("runs/paper_ppo_hopper_cpu", "studies/paper_10_h100/ppo_hopper")
 CHECKPOINTS = (124_928, 249_856, 499_712, 999_424)  # evaluation steps every run shares
 
 
@@ -177,7 +225,7 @@ def eval_curve(run_dir: str) -> dict[int, list[float]]:
 def _factor(rel: str, cfg: dict) -> str:
     a = cfg["algo"]
     if rel in REFERENCES:
-        return "one environment" if a["num_envs"] == 1 else "study's GPU form, earlier commit"
+        return "one environment" if a["num_envs"] == 1 else "study's GPU form (10-seed study)"
     parts = [f"solver {_solver(cfg)}"]
     if a.get("stagger_starts"):
         parts.append("staggered starts")
@@ -220,6 +268,8 @@ def shape_figure(path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from rlbench import results
+
     rows = ablation_rows()
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
     at = CHECKPOINTS[0]
@@ -252,7 +302,7 @@ def shape_figure(path: str) -> None:
     for ax in (left, right):
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    results.write_png(path, fig, dpi=90)
     plt.close(fig)
 
 
@@ -336,14 +386,7 @@ def shape_section() -> list[str]:
     return lines
 
 
-def runs_of(**fields) -> list[tuple[str, dict]]:
-    """(run directory, summary) of every committed run whose summary has these field values."""
-    found = []
-    for d in run_dirs():
-        s = _read(os.path.join(d, "summary.json"))
-        if all(s.get(k) == v for k, v in fields.items()):
-            found.append((d, s))
-    return found
+SAC_HOPPER = ("studies/paper_10_h100/sac_hopper",)  # the study's SAC on Hopper, 10 seeds
 
 
 def sac_hopper_section() -> list[str]:
@@ -360,7 +403,9 @@ def sac_hopper_section() -> list[str]:
         "| run | seed | best | at steps | final | final - best |",
         "|---|---:|---:|---:|---:|---:|",
     ]
-    for d, s in runs_of(algo="sac", env="hopper"):
+    for d in SAC_HOPPER:
+        d = os.path.join(RESULTS, d)
+        s = _read(os.path.join(d, "summary.json"))
         rel = os.path.relpath(d, RESULTS)
         curve = eval_curve(d)
         steps = sorted(curve)
@@ -493,6 +538,8 @@ def robustness_section() -> list[str]:
 
 
 def render() -> str:
+    from benchmarks import fast_sac_doc
+
     return "\n".join(
         [
             HEADER,
@@ -500,7 +547,10 @@ def render() -> str:
             "",
             *run_rows(),
             "",
+            *replaced_section(),
             *study_section(),
+            *fast_sac_doc.pair_section(),
+            *fast_sac_doc.diagnosis_section(),
             *shape_section(),
             "",
             *sac_hopper_section(),
@@ -530,7 +580,12 @@ def main(argv=None) -> int:
     os.makedirs(os.path.dirname(DOC), exist_ok=True)
     with open(DOC, "w") as f:
         f.write(text)
-    shape_figure(os.path.join(os.path.dirname(DOC), "rollout_shape.png"))
+    from benchmarks import fast_sac_doc
+
+    docs = os.path.dirname(DOC)
+    shape_figure(os.path.join(docs, "rollout_shape.png"))
+    fast_sac_doc.pair_figure(os.path.join(docs, "fast_sac_vs_ppo.png"))
+    fast_sac_doc.diagnosis_figure(os.path.join(docs, "fast_sac_hopper.png"))
     print(DOC)
     return 0
 

@@ -15,6 +15,7 @@ import csv
 import gzip
 import io
 import json
+import lzma
 import math
 import os
 import tempfile
@@ -22,7 +23,8 @@ import tempfile
 import numpy as np
 
 POLICY_FILE = "policy.msgpack"
-METRICS_FILES = ("metrics.csv", "metrics.csv.gz")
+# a run writes metrics.csv; a committed copy is compressed (.xz, or .gz in older records)
+METRICS_FILES = ("metrics.csv", "metrics.csv.xz", "metrics.csv.gz")
 
 
 class RunFileError(ValueError):
@@ -67,6 +69,32 @@ def atomic_path(path: str) -> tuple[str, callable]:
         os.replace(tmp, path)
 
     return tmp, commit
+
+
+def write_png(path: str, image, dpi: int | None = None) -> str:
+    """A matplotlib figure (drawn at ``dpi``) or an image [H, W, 3] uint8 as a PNG of at most 256
+    colours, written atomically: plots and MuJoCo frames lose nothing to the eye, and the file
+    is a third or less of a full-colour one (committed studies keep their figures). -> path."""
+    from PIL import Image
+
+    if hasattr(image, "savefig"):
+        buf = io.BytesIO()
+        image.savefig(buf, dpi=dpi, format="png")
+        buf.seek(0)
+        image = Image.open(buf)
+    else:
+        image = Image.fromarray(np.asarray(image))
+    palette = image.convert("RGB").quantize(
+        colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE
+    )
+    tmp, commit = atomic_path(path)
+    try:
+        palette.save(tmp, format="PNG", optimize=True)
+        commit()
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
 
 
 def write_policy(run_dir: str, policy) -> None:
@@ -174,17 +202,24 @@ def metrics_csv(metrics: dict[str, np.ndarray]) -> str:
     w.writerow(["seed", "iteration", *names])
     for s in range(seeds):
         for i in range(iters):
-            w.writerow([s, i, *(_fmt(metrics[n][s, i]) for n in names)])
+            w.writerow([s, i, *(_fmt(metrics[n][s, i], n) for n in names)])
     return buf.getvalue()
 
 
-def _fmt(x) -> str:
+def _fmt(x, name: str = "") -> str:
+    """A metric as text: a float32 value (every metric the device computes) by its shortest
+    float32 form, which reads back to the same float32; wall-clock seconds to the millisecond."""
     x = float(x)
-    return "nan" if np.isnan(x) else repr(x)
+    if np.isnan(x):
+        return "nan"
+    if name == "wall_seconds":
+        return repr(round(x, 3))
+    single = np.float32(x)
+    return str(single) if float(single) == x else repr(x)
 
 
 def metrics_path(run_dir: str) -> str:
-    """The run's metrics file: ``metrics.csv``, or the compressed ``metrics.csv.gz``."""
+    """The run's metrics file: ``metrics.csv``, or a compressed copy (``.xz``, ``.gz``)."""
     for name in METRICS_FILES:
         path = os.path.join(run_dir, name)
         if os.path.exists(path):
@@ -193,11 +228,15 @@ def metrics_path(run_dir: str) -> str:
 
 
 def read_metrics(run_dir: str) -> dict[str, np.ndarray]:
-    """metrics.csv (or metrics.csv.gz) back into leaves [S, I]."""
+    """metrics.csv (or a compressed copy) back into leaves [S, I]."""
     path = metrics_path(run_dir)
     data = _read_bytes(path)
     try:
-        text = (gzip.decompress(data) if path.endswith(".gz") else data).decode("utf-8")
+        if path.endswith(".xz"):
+            data = lzma.decompress(data)
+        elif path.endswith(".gz"):
+            data = gzip.decompress(data)
+        text = data.decode("utf-8")
         rows = list(csv.DictReader(io.StringIO(text)))
         if not rows:
             raise ValueError("a header and no rows")
@@ -209,12 +248,22 @@ def read_metrics(run_dir: str) -> dict[str, np.ndarray]:
             s, i = int(r["seed"]), int(r["iteration"])
             for n in names:
                 out[n][s, i] = float(r[n])
-    except (ValueError, KeyError, TypeError, OSError, EOFError) as e:
+    except (ValueError, KeyError, TypeError, OSError, EOFError, lzma.LZMAError) as e:
         raise RunFileError(f"{path}: not an rlbench metrics file ({_first_line(e)})") from None
+    # every metric but the wall-clock is a float32 the device computed (or a whole count), written
+    # in its shortest form: read back as that float32's exact value
+    out = {n: v if n == "wall_seconds" else _as_written(v) for n, v in out.items()}
     for key in ("eval_return", "diverged", "env_steps"):
         if key not in out:
             raise RunFileError(f"{path}: not an rlbench metrics file (no {key!r} column)")
     return out
+
+
+def _as_written(v: np.ndarray) -> np.ndarray:
+    """Parsed metric values as the numbers ``_fmt`` wrote: whole numbers as they are (counters
+    past float32's 2**24 too), others the float32 their shortest form denotes."""
+    with np.errstate(invalid="ignore"):
+        return np.where(v == np.round(v), v, v.astype(np.float32).astype(np.float64))
 
 
 def evaluated(metrics: dict[str, np.ndarray]) -> np.ndarray:

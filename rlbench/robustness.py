@@ -235,7 +235,7 @@ def draw(records: list[dict], path: str) -> str:
     axes[0][0].set_ylabel("return (mean over seeds, 95% CI)")
     axes[0][-1].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    results.write_png(path, fig, dpi=110)
     plt.close(fig)
     return path
 

@@ -143,17 +143,9 @@ def write_videos(
 def write_still(path: str, frame: np.ndarray) -> None:
     """One frame [H, W, 3] as a PNG (a mosaic's middle frame: what a report or a page shows where
     the MP4s are too large to keep)."""
-    from PIL import Image
+    from rlbench.results import write_png
 
-    from rlbench.results import atomic_path
-
-    tmp, commit = atomic_path(path)
-    try:
-        Image.fromarray(frame).save(tmp, optimize=True)
-        commit()
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    write_png(path, frame)
 
 
 def probe_main(path: str) -> None:

@@ -86,3 +86,85 @@ def test_git_revision_prefers_the_environment(monkeypatch):
     _git_revision.cache_clear()
     assert _git_revision() not in ("", "abc1234")
     _git_revision.cache_clear()
+
+
+def test_metrics_keep_every_float32_exactly_in_their_shortest_form(tmp_path):
+    """A device metric (float32) is written in its shortest form, which reads back to the same
+    float32; wall-clock seconds to the millisecond; xz and gz copies read the same."""
+    import gzip
+    import lzma
+
+    rng = np.random.default_rng(0)
+    m = _metrics()
+    m["loss"] = rng.normal(size=(2, 3)).astype(np.float32).astype(np.float64)
+    m["wall_seconds"] = np.array([[0.1234567, 1.0, 2.5], [3.0, 4.0, 5.0]])
+    text = results.metrics_csv(m)
+    assert text.splitlines()[1].endswith(",0.123") and len(text) < 400
+    for name, pack in (("metrics.csv", bytes), ("metrics.csv.xz", lzma.compress)):
+        d = tmp_path / name
+        d.mkdir()
+        (d / name).write_bytes(pack(text.encode()))
+        back = results.read_metrics(str(d))
+        np.testing.assert_array_equal(back["loss"].astype(np.float32), m["loss"].astype(np.float32))
+        np.testing.assert_array_equal(back["loss"], m["loss"])
+    gz = tmp_path / "gz"
+    gz.mkdir()
+    (gz / "metrics.csv.gz").write_bytes(gzip.compress(text.encode()))
+    np.testing.assert_array_equal(results.read_metrics(str(gz))["loss"], m["loss"])
+
+
+def test_the_committed_results_stay_within_their_limit_and_every_run_replays():
+    """benchmarks/results/ as git tracks it holds at most 20 MiB (a GPU call carries the whole
+    checkout, 64 MiB at most, beside its wheels); no MP4s (a run keeps its mosaic still); every
+    committed run keeps its policy file, or its sha256 where docs/results.md says why."""
+    import os
+    import subprocess
+    import sys
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    sys.path.insert(0, root)
+    from benchmarks.commit_run import LIMIT_BYTES
+
+    listed = subprocess.run(
+        ["git", "ls-files", "-z", "benchmarks/results"], cwd=root, capture_output=True, text=True
+    ).stdout
+    paths = [p for p in listed.split("\0") if p and os.path.exists(os.path.join(root, p))]
+    if not paths:  # not a checkout: nothing to measure
+        return
+    assert sum(os.path.getsize(os.path.join(root, p)) for p in paths) <= LIMIT_BYTES
+    assert not [p for p in paths if p.endswith(".mp4")]
+    runs = {os.path.dirname(p) for p in paths if p.endswith("/summary.json")}
+    for run in runs:
+        kept = {os.path.basename(p) for p in paths if os.path.dirname(p) == run}
+        assert kept & {"policy.msgpack", "policy.sha256"}, run
+
+
+def test_a_run_is_copied_in_its_committed_form(tmp_path):
+    """commit_run keeps the run's files but its checkpoint, TensorBoard files and MP4s, writes
+    its metrics as .xz with the same values, and with --digest-only the policy's sha256."""
+    import hashlib
+    import os
+    import sys
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    sys.path.insert(0, root)
+    from benchmarks.commit_run import copy_run
+
+    src = tmp_path / "run"
+    for sub in ("checkpoint", "tb/seed_0", "videos"):
+        (src / sub).mkdir(parents=True)
+    m = _metrics()
+    results.atomic_write(str(src / "metrics.csv"), results.metrics_csv(m))
+    results.write_json(str(src / "summary.json"), {"algo": "ppo"})
+    (src / "policy.msgpack").write_bytes(b"weights")
+    (src / "videos" / "mosaic.mp4").write_bytes(b"mp4")
+    (src / "videos" / "mosaic.png").write_bytes(b"png")
+    (src / "checkpoint" / "state").write_bytes(b"big")
+    got = copy_run(str(src), str(tmp_path / "kept"))
+    assert got == ["metrics.csv.xz", "policy.msgpack", "summary.json", "videos/mosaic.png"]
+    back = results.read_metrics(str(tmp_path / "kept"))
+    np.testing.assert_array_equal(back["env_steps"], m["env_steps"])
+    got = copy_run(str(src), str(tmp_path / "digest"), digest_only=True)
+    assert "policy.sha256" in got and "policy.msgpack" not in got
+    digest = (tmp_path / "digest" / "policy.sha256").read_text().split()[0]
+    assert digest == hashlib.sha256(b"weights").hexdigest()

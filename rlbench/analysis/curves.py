@@ -89,9 +89,7 @@ def curves(runs: list[dict], out_dir: str) -> list[str]:
         fig.suptitle(f"{env}: mean ± std over seeds, thin lines are seeds")
         fig.tight_layout(rect=(0, bottom, 1, 1))
         path = os.path.join(out_dir, f"curves_{env}.png")
-        tmp, commit = results.atomic_path(path)
-        fig.savefig(tmp, dpi=90)
-        commit()
+        results.write_png(path, fig, dpi=90)
         plt.close(fig)
         paths.append(path)
     return paths

@@ -15,6 +15,7 @@ import os
 import numpy as np
 
 from rlbench.analysis import stats
+from rlbench.results import write_png
 
 # the Gymnasium check's per-seed lists a view keeps for its own seeds
 PER_SEED = (
@@ -119,7 +120,7 @@ def draw(views_of_run: list[dict], path: str) -> str:
         ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    write_png(path, fig, dpi=110)
     plt.close(fig)
     return path
 

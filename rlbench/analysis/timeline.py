@@ -4,8 +4,6 @@ study.json, and the study's whole wall-clock beside the seed study's hours of tr
 
 from __future__ import annotations
 
-import os
-
 PHASES = (  # (name, colour); "compile" and "train" split the train job at its "compiled" mark
     ("waiting", "#d9d9d9"),
     ("compile", "#fdae6b"),
@@ -44,7 +42,7 @@ def draw(session: dict, seed_study_hours: float, title: str, path: str) -> str |
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
-    from rlbench.results import atomic_path
+    from rlbench.results import write_png
 
     labels = list(rows)
     fig, (ax, total) = plt.subplots(
@@ -75,12 +73,8 @@ def draw(session: dict, seed_study_hours: float, title: str, path: str) -> str |
     )
     total.set_xlabel("minutes (log scale)")
     fig.tight_layout()
-    tmp, commit = atomic_path(path)
     try:
-        fig.savefig(tmp, dpi=110)
-        commit()
+        write_png(path, fig, dpi=110)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.remove(tmp)
     return path
