@@ -4,8 +4,9 @@ host can render and encode at all, found out in child processes that a timeout c
 failed first render can leave MuJoCo's native initialisation locked, so a second render in the
 same process waits for ever.
 
-- ``MUJOCO_GL``: the user's own value wins; else EGL on a GPU host and OSMesa elsewhere, never
-  GLFW (it needs a display and warns on a headless machine).
+- ``MUJOCO_GL``: the user's own value wins; else EGL on a GPU host and OSMesa elsewhere where
+  its library is installed, else EGL, never GLFW (it needs a display and warns on a headless
+  machine). The probe then checks that the choice renders.
 - MP4s are encoded with the system's ``ffmpeg`` or, where there is none, the one the
   ``imageio-ffmpeg`` wheel ships.
 """
@@ -29,11 +30,34 @@ def gpu_host() -> bool:
     return os.path.exists("/dev/nvidia0")
 
 
+# the shared library each platform loads (PyOpenGL's names), looked up without loading it
+_LIBRARY = {"egl": "EGL", "osmesa": "OSMesa"}
+
+
+def installed(platform: str) -> bool:
+    """Whether the platform's GL library is on this host (found, not loaded)."""
+    import ctypes.util
+
+    return ctypes.util.find_library(_LIBRARY[platform]) is not None
+
+
 def candidates() -> list[str]:
-    """The platforms to try, in order: the user's alone where set."""
+    """The platforms to try, in order: the user's alone where set; else those whose library is
+    installed (both, in the host's order, where neither is: the probe then says why)."""
     if USER_CHOICE:
         return [USER_CHOICE]
-    return ["egl", "osmesa"] if gpu_host() else ["osmesa", "egl"]
+    order = ["egl", "osmesa"] if gpu_host() else ["osmesa", "egl"]
+    return [p for p in order if installed(p)] or order
+
+
+def child_env(platform: str) -> dict:
+    """What a child process that renders with ``platform`` needs in its environment: MuJoCo
+    sets PyOpenGL's platform from MUJOCO_GL at import, and a parent's value must not outlive a
+    change of platform."""
+    env = {"MUJOCO_GL": platform}
+    if platform in _LIBRARY:
+        env["PYOPENGL_PLATFORM"] = platform
+    return env
 
 
 def choose_default() -> None:
@@ -67,8 +91,8 @@ _ONE_FRAME = (
 
 def _attempt(platform: str, timeout: float) -> str | None:
     """None where ``platform`` renders a frame in a child process, else why not (one line)."""
-    env = {**os.environ, "MUJOCO_GL": platform}
-    env.pop("PYOPENGL_PLATFORM", None)
+    env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
+    env.update(child_env(platform))
     try:
         out = subprocess.run(
             [sys.executable, "-c", _ONE_FRAME],

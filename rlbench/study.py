@@ -180,10 +180,10 @@ def _check_workers(plan: Plan) -> int:
 
 
 def _render_env(study_dir: str) -> dict:
-    from rlbench import results
+    from rlbench import rendering, results
 
     found = results.read_json(os.path.join(study_dir, RENDER_FILE))
-    return {"MUJOCO_GL": found["backend"]} if found.get("backend") else {}
+    return rendering.child_env(found["backend"]) if found.get("backend") else {}
 
 
 def _render_refusal(study_dir: str) -> str | None:

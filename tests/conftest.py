@@ -2,9 +2,11 @@ import os
 import shutil
 import tempfile
 
+import pytest
+
 # Tests run on the CPU with small batches; keep XLA from grabbing every core's worth of threads.
+# Rendering is rlbench's own choice, as for a user (rlbench.rendering): MUJOCO_GL is not set here.
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
-os.environ.setdefault("MUJOCO_GL", "osmesa")
 
 # One persistent XLA compilation cache for the whole test session: the pytest-xdist workers and
 # every subprocess a test starts (the CLI, the benchmark scripts, the resumed runs) inherit it, so
@@ -21,3 +23,24 @@ if _OWNS_CACHE:
 def pytest_unconfigure(config):
     if _OWNS_CACHE:
         shutil.rmtree(os.environ["JAX_COMPILATION_CACHE_DIR"], ignore_errors=True)
+
+
+_RENDERS: dict = {}
+
+
+def render_probe() -> dict:
+    """What ``rlbench.rendering.probe`` finds on this machine, asked once per test process."""
+    if not _RENDERS:
+        from rlbench import rendering
+
+        _RENDERS.update(rendering.probe())
+    return _RENDERS
+
+
+@pytest.fixture
+def renders():
+    """Skips a test that needs pixels where nothing renders here, with the probe's one line."""
+    found = render_probe()
+    if not found.get("backend"):
+        pytest.skip(f"needs pixels: {found['reason']}")
+    return found

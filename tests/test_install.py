@@ -96,6 +96,7 @@ def test_every_console_script_answers_help(installed, script, tmp_path):
 def test_the_installed_package_runs_the_main_job_outside_the_repository(installed, tmp_path):
     """README's main job, the quick study, from the wheel in a directory that is not the
     checkout; its report answers from its run files (tests/test_study.py checks how)."""
+    from tests.conftest import render_probe
     from tests.test_study import check_quick_study
 
     env_dir, _ = installed
@@ -107,7 +108,9 @@ def test_the_installed_package_runs_the_main_job_outside_the_repository(installe
         env_dir, "rlbench-study", "study=quick", "out_dir=studies", cwd=tmp_path, timeout=1500
     )
     assert out.returncode == 0, out.stderr[-3000:]
-    check_quick_study(tmp_path / "studies")
+    films = bool(render_probe().get("backend"))
+    assert films or out.stderr.count("videos skipped") == 1, out.stderr[-3000:]
+    check_quick_study(tmp_path / "studies", films)
 
 
 def test_a_source_checkout_on_pythonpath_runs_uninstalled(tmp_path):

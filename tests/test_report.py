@@ -28,7 +28,7 @@ def test_sparse_series_are_drawn_as_lines_through_their_values():
     plt.close(fig)
 
 
-def test_video_of_a_few_frames_on_cpu(tmp_path):
+def test_video_of_a_few_frames_on_cpu(tmp_path, renders):
     import mediapy
 
     from rlbench import envs

@@ -35,9 +35,10 @@ def only_study_dir(root):
     return d
 
 
-def check_quick_study(root) -> None:
+def check_quick_study(root, films: bool = True) -> None:
     """The quick study under ``root`` (README's main job, run by tests/test_install.py from the
-    installed wheel): every section of its report, and its numbers against the run files."""
+    installed wheel): every section of its report, and its numbers against the run files; its
+    videos where this machine renders (``films``), else the one line saying why there are none."""
     d = only_study_dir(root)
     text = open(os.path.join(d, "report.md")).read()
     for heading in (
@@ -65,7 +66,8 @@ def check_quick_study(root) -> None:
         assert np.asarray(g["gymnasium_returns"]).shape == (2, 2)
         np.testing.assert_allclose(np.asarray(g["mjx_returns"])[:, 0], final)  # the same policies
         assert f"| {label} | {report.ret(g['mjx_mean'])} ± {report.ret(g['mjx_std'])} |" in text
-        assert os.path.getsize(os.path.join(run, "videos", "mosaic.mp4")) > 1000
+        mosaic = os.path.join(run, "videos", "mosaic.mp4")
+        assert os.path.getsize(mosaic) > 1000 if films else not os.path.exists(mosaic)
     assert "SAC (sac_halfcheetah) > PPO (GAE) (ppo_halfcheetah)" in text
     assert os.path.exists(os.path.join(d, "curves_halfcheetah.png"))
     record = json.load(open(os.path.join(d, "study.json")))
@@ -104,12 +106,17 @@ def test_a_study_that_cannot_render_finishes_and_a_stuck_video_stops_it(tmp_path
     assert os.path.exists(os.path.join(d, "report.md"))
     assert not any(os.path.exists(os.path.join(d, r, "videos", "mosaic.mp4")) for r in RUNS)
     kept = _mtimes(d, ("summary.json", "gymnasium_eval.json"))
+    from tests.conftest import render_probe
+
+    found = render_probe()
+    if not found.get("backend"):  # the no-render path above holds; filming needs pixels
+        pytest.skip(f"needs pixels: {found['reason']}")
 
     fake = tmp_path / "bin"
     fake.mkdir()
     (fake / "ffmpeg").write_text(HANGING_FFMPEG)
     (fake / "ffmpeg").chmod(0o755)
-    del env["MUJOCO_GL"]  # rlbench chooses: OSMesa, else EGL
+    del env["MUJOCO_GL"]  # rlbench chooses, as for a user
     stuck = {**env, "PATH": f"{fake}{os.pathsep}{env['PATH']}"}
     with open(tmp_path / "log", "w") as log:
         proc = subprocess.Popen(
