@@ -6,7 +6,7 @@ Each point compiles the preset's training chunk with the seeds split over that m
 Reported: wall-clock, env steps/s, and efficiency against one device (weak: T(1)/T(n); strong:
 T(1)/(n T(n))).
 
-  python benchmarks/scaling.py --small      # forces 4 CPU devices; checks the logic
+  python benchmarks/scaling.py --small      # forces 2 CPU devices; checks the logic
   python benchmarks/scaling.py --preset ppo_tuned --per-device 4 --total 8 --out ...
 """
 
@@ -23,7 +23,7 @@ if "--small" in sys.argv and "xla_force_host_platform_device_count" not in os.en
     "XLA_FLAGS", ""
 ):  # must be set before JAX starts
     os.environ["XLA_FLAGS"] = (
-        os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=4"
+        os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2"
     ).strip()
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -63,7 +63,7 @@ def main(argv=None):
     import jax
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--small", action="store_true", help="probe task on 4 forced CPU devices")
+    p.add_argument("--small", action="store_true", help="probe task on 2 forced CPU devices")
     p.add_argument("--preset", default="ppo_tuned", help=f"one of {sorted(PRESETS)}")
     p.add_argument("--devices", default="1,2,4,8", help="device counts (those visible are used)")
     p.add_argument("--per-device", type=int, default=4, help="seeds per device (weak scaling)")
@@ -73,7 +73,8 @@ def main(argv=None):
     p.add_argument("--out", default=None, help="JSON (default benchmarks/results/scaling.json)")
     args = p.parse_args(argv)
     if args.small:
-        args.preset, args.per_device, args.total, args.iterations = "ppo_small", 1, 4, 1
+        args.preset, args.per_device, args.total, args.iterations = "ppo_small", 1, 2, 1
+        args.devices = "1,2"
     if args.preset not in PRESETS:
         p.error(f"--preset: {args.preset!r} is not one of {sorted(PRESETS)}")
     visible = jax.device_count()

@@ -107,7 +107,9 @@ def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
     compile_s = programs.compile_chunk(iterations, programs.state_like())
     compiled = programs.compiled_chunk(iterations)
     steps = iterations * algo_cfg.steps_per_iteration
-    return compiled, (lambda: (programs.init(), start)), steps, compile_s, program_bytes(compiled)
+    total = algo_cfg.num_iterations
+    fresh = lambda: (programs.init(), start, total)  # the arguments of one timed call
+    return compiled, fresh, steps, compile_s, program_bytes(compiled)
 
 
 def main(argv=None):

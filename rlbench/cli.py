@@ -218,6 +218,7 @@ def build(overrides: list[str]):
     """(RunConfig, algorithm config, resolved dict) of a command line, or CommandLineError."""
     register()
     preset_mismatch(overrides)
+    overrides = with_quick_sizes(overrides)
     try:
         d = as_dict(compose(overrides))
         run_cfg, algo_cfg = C.build_configs(d)
@@ -226,6 +227,31 @@ def build(overrides: list[str]):
     except Exception as e:  # noqa: BLE001 - hydra and OmegaConf raise many kinds
         raise CommandLineError(one_line(e)) from None
     return run_cfg, algo_cfg, d
+
+
+def with_quick_sizes(overrides: list[str]) -> list[str]:
+    """``experiment=quick`` for an algorithm without a quick file in configs/experiment_algo/
+    (one registered from outside): its registration's quick sizes, inserted right after the
+    preset (so that the command line's own values still win), or a CommandLineError naming
+    what is missing; any other command line unchanged."""
+    import importlib.resources
+
+    chosen = dict(o.split("=", 1) for o in overrides if o.startswith(("experiment=", "algo=")))
+    if chosen.get("experiment") != "quick":
+        return overrides
+    algo = chosen.get("algo", "ppo")
+    files = importlib.resources.files(CONFIG_MODULE) / "experiment_algo"
+    entry = C.algorithms().get(algo)
+    if entry is None or (files / f"quick_{algo}.yaml").is_file():
+        return overrides  # composition refuses an unknown algorithm by name
+    if not entry.quick:
+        raise CommandLineError(
+            f"experiment=quick has no sizes for algo={algo}: give them when registering it "
+            "(rlbench.register(..., quick={'total_steps': ..., 'algo.num_envs': ...}), "
+            "docs/extending.md)"
+        )
+    at = overrides.index("experiment=quick") + 1
+    return [*overrides[:at], *entry.quick, *overrides[at:]]
 
 
 def preset_mismatch(overrides: list[str]) -> None:

@@ -305,7 +305,8 @@ class Algorithm:
     schema: the name of another algorithm whose command-line schema it composes from, with a
       YAML of its own in a config group (ppo_base), or None for a schema of its own config;
     label: how reports name it; sizes: the options that size its memory, named when a run does
-      not fit the device."""
+      not fit the device; quick: ("key=value", ...) overrides ``experiment=quick`` applies to it
+      where configs/experiment_algo/ has no quick file for it (an algorithm from outside)."""
 
     name: str
     config: type
@@ -314,6 +315,7 @@ class Algorithm:
     schema: str | None = None
     label: str = ""
     sizes: tuple = ("num_envs",)
+    quick: tuple = ()
 
     def load(self):
         import importlib
@@ -336,10 +338,13 @@ def register(
     schema: str | None = None,
     label: str = "",
     sizes: tuple = ("num_envs",),
+    quick: dict | None = None,
 ) -> Algorithm:
     """Add an algorithm to the registry (``rlbench.register``): ``algo=NAME`` then trains it with
     ``python -m rlbench.run``, and studies, evaluation, reports and memory checks find it here.
-    Registering the same entry again is a no-op; another entry under a taken name is refused."""
+    ``quick``: the sizes ``experiment=quick`` gives it ({"total_steps": 4000, "algo.num_envs":
+    4, ...}); without them ``experiment=quick algo=NAME`` is refused. Registering the same entry
+    again is a no-op; another entry under a taken name is refused."""
     import dataclasses as _dc
 
     if not (isinstance(name, str) and name.isidentifier()):
@@ -350,13 +355,25 @@ def register(
         raise ConfigError(f"register({name!r}): config must be a dataclass type; got {config!r}")
     if "total_steps" not in {f.name for f in _dc.fields(config)}:
         raise ConfigError(f"register({name!r}): {config.__name__} needs a total_steps field")
-    entry = Algorithm(name, config, module, tuple(fixed), schema, label or name, tuple(sizes))
+    sized = tuple(f"{k}={_override_value(v)}" for k, v in (quick or {}).items())
+    entry = Algorithm(
+        name, config, module, tuple(fixed), schema, label or name, tuple(sizes), sized
+    )
     if name in ALGORITHMS and ALGORITHMS[name] != entry:
         raise ConfigError(
             f"register: algo={name} is already registered (by {ALGORITHMS[name].module})"
         )
     ALGORITHMS[name] = entry
     return entry
+
+
+def _override_value(v) -> str:
+    """A Python value as a hydra override's value: true/false, [a,b], or the value itself."""
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, list | tuple):
+        return "[" + ",".join(_override_value(x) for x in v) + "]"
+    return str(v)
 
 
 def load_plugins() -> None:

@@ -175,6 +175,7 @@ class Console:
         self.log_path, self.prefix, self.enabled = log_path, prefix, enabled
         self.tty = sys.stderr.isatty()
         self._compile_start = None
+        self._notice_due = False
         self._hits_before = 0
         self._last_wait_line = 0.0
         self.suffix = lambda: ""  # appended to progress lines (a study's time left)
@@ -210,16 +211,21 @@ class Console:
         )
 
     def compiling(self, elapsed: float | None = None) -> None:
-        """The notice while XLA compiles; called at the start, then every second."""
+        """The notice while XLA compiles; called at the start, then every second. The notice
+        waits a second: a program loaded from the compilation cache is ready before that and
+        gets only ``compiled``'s line."""
         if elapsed is None:
             _listen_for_cache_hits()
             self._compile_start, self._hits_before = time.perf_counter(), _cache_hits[0]
+            self._notice_due = True
+            return
+        if self._notice_due:
+            self._notice_due = False
             where = cache_dir()
             self.line(
                 "compiling (a configuration's first run compiles for minutes; later "
                 + (f"runs load it from the cache in {where})" if where else "runs compile again)")
             )
-            return
         if self.tty:
             print(
                 f"\r{self.prefix}compiling... {elapsed:.0f} s", end="", file=sys.stderr, flush=True

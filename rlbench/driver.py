@@ -31,6 +31,7 @@ class RunRecord:
     metrics: dict
     start: int
     wall: dict
+    finished: bool = False  # the checkpoint is of a run that had finished (now being extended)
 
 
 def auto_chunk(iterations: int, chunks: int = 20) -> int:
@@ -186,6 +187,7 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
         like = programs.state_like()
         checkpoint.check(ckpt_dir, like, _without_total(config_text))
         state, record.metrics, record.start, record.wall = checkpoint.restore(ckpt_dir, like)
+        record.finished = _finished_at(run_dir) == record.start
         state = placement.put(state)
         console.line(f"resumed at iteration {record.start}/{algo_cfg.num_iterations}")
     else:
@@ -228,9 +230,28 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
     return summary
 
 
+def _finished_at(run_dir: str) -> int | None:
+    """The iterations a run had finished with (its complete summary's), else None."""
+    path = os.path.join(run_dir, "summary.json")
+    if not os.path.exists(path):
+        return None
+    s = results.read_summary(run_dir)
+    return s.get("iterations") if s.get("complete") else None
+
+
 def _without_total(config_text: str) -> str:
     """The config a checkpoint must match: raising total_steps (extending a run) is allowed."""
     return "\n".join(ln for ln in config_text.splitlines() if not ln.startswith("  total_steps:"))
+
+
+def extended_from(record: RunRecord, total: int) -> int:
+    """The iterations the run's automatic chunk length is chosen for: a finished run that is
+    extended (``resume=RUN total_steps=N``) keeps the chunks of its first length, so that it runs
+    the program it compiled then; any other run its own total."""
+    done = record.start
+    if record.finished and 0 < done < total and auto_chunk(done) <= total - done:
+        return done
+    return total
 
 
 def train_chunks(state, record: RunRecord, chunks: Chunks, sinks, flag, run_cfg, algo_cfg) -> None:
@@ -239,7 +260,7 @@ def train_chunks(state, record: RunRecord, chunks: Chunks, sinks, flag, run_cfg,
     import numpy as np
 
     total = algo_cfg.num_iterations
-    chunk = run_cfg.chunk_iterations or auto_chunk(total)
+    chunk = run_cfg.chunk_iterations or auto_chunk(extended_from(record, total))
     chunks_done = 0
     while record.start < total and not flag.stop:
         n = min(chunk, total - record.start)

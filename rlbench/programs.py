@@ -74,9 +74,10 @@ class Programs:
         fn = over_seeds(
             sweep.chunk_fn(self.algo, self.algo_cfg, self.env, n, self._swept), self.batched
         )
-        jitted = self.placement.jit(fn, num_shared=1, donate=True, batched=self.batched)
+        jitted = self.placement.jit(fn, num_shared=2, donate=True, batched=self.batched)
         t0 = time.perf_counter()
-        lowered = jitted.lower(state, *self._per_trial, 0)
+        # the start and the run's length are arguments: one program serves every run length
+        lowered = jitted.lower(state, *self._per_trial, 0, self.algo_cfg.num_iterations)
         self._chunks[n] = self.wait(lowered.compile, on_wait=on_wait)
         return time.perf_counter() - t0
 
@@ -84,7 +85,8 @@ class Programs:
         return n in self._chunks
 
     def compiled_chunk(self, n: int):
-        """The compiled chunk of ``n`` iterations (``compile_chunk`` first)."""
+        """The compiled chunk of ``n`` iterations (``compile_chunk`` first), called as
+        ``(state, *per_trial, start, total_iterations)``."""
         return self._chunks[n]
 
     def run_chunk(self, state, start: int, n: int):
@@ -92,5 +94,5 @@ class Programs:
         the devices, finished; ``state`` is donated."""
         import jax
 
-        run = self._chunks[n]
-        return self.wait(lambda: jax.block_until_ready(run(state, *self._per_trial, start)))
+        run, total = self._chunks[n], self.algo_cfg.num_iterations
+        return self.wait(lambda: jax.block_until_ready(run(state, *self._per_trial, start, total)))

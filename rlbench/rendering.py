@@ -66,8 +66,14 @@ def choose_default() -> None:
         os.environ["MUJOCO_GL"] = os.environ[_DEFAULTED] = candidates()[0]
 
 
+OPENCV = "opencv"  # encoder(): OpenCV's own FFmpeg, VP9 in MP4
+
+
 def encoder() -> str:
-    """The ffmpeg binary videos are encoded with; RuntimeError naming what to install."""
+    """What MP4s are encoded with: an ffmpeg binary's path (the system's, else the one the
+    imageio-ffmpeg wheel ships; H.264), or ``OPENCV`` where only OpenCV is there (a GPU image
+    with no ffmpeg: its bundled FFmpeg writes VP9, which browsers play too, and no 19 MB wheel
+    need travel); RuntimeError naming what to install."""
     found = shutil.which("ffmpeg")
     if found:
         return found
@@ -76,9 +82,26 @@ def encoder() -> str:
 
         return imageio_ffmpeg.get_ffmpeg_exe()
     except (ImportError, RuntimeError) as e:
+        if opencv_vp9():
+            return OPENCV
         raise RuntimeError(
             f"no ffmpeg to encode MP4s ({e}); pip install imageio-ffmpeg, or install ffmpeg"
         ) from None
+
+
+def opencv_vp9() -> bool:
+    """Whether OpenCV is importable and its FFmpeg opens a VP9 MP4 writer."""
+    import tempfile
+
+    try:
+        import cv2
+    except ImportError:
+        return False
+    with tempfile.TemporaryDirectory() as d:
+        w = cv2.VideoWriter(os.path.join(d, "t.mp4"), cv2.VideoWriter_fourcc(*"vp09"), 30, (16, 16))
+        ok = w.isOpened()
+        w.release()
+    return ok
 
 
 # One frame of a one-geom model, in a fresh interpreter: exit 0 where the platform renders.

@@ -274,6 +274,113 @@ def study_section(study: dict) -> str:
     )
 
 
+def run_links(run_dirs: list[str], out_dir: str) -> str:
+    """Each run as a link relative to the report's own directory, so that the links work
+    wherever the report and its runs are copied together."""
+    rels = dict.fromkeys(os.path.relpath(d, out_dir) for d in run_dirs)
+    return ", ".join(f"[{rel}]({rel}/)" for rel in rels)
+
+
+@dataclasses.dataclass
+class Section:
+    """One part of the report: its heading (None for the part before the first heading), its
+    Markdown blocks (paragraphs, tables, figure lines, lists: what rlbench itself writes), and
+    a key the HTML page hangs its extras on (videos beside the gaits, links from the returns)."""
+
+    title: str | None
+    blocks: list[str]
+    key: str = ""
+
+
+def sections(
+    runs: list[dict],
+    out_dir: str,
+    with_gaits: bool = True,
+    th: gaits.GaitThresholds | None = None,
+    say=None,
+    study: dict | None = None,
+) -> list[Section]:
+    """The report, once, as a list of sections: report.md and report.html are both written
+    from it (``markdown``, ``rlbench.report_html.page``). Draws the figures into ``out_dir``."""
+    from rlbench.evaluate import NEAR_ZERO
+    from rlbench.evaluate import TRANSFER_TOLERANCE as TOLERANCE
+
+    th = th or gaits.GaitThresholds()
+    if say:
+        say(f"{len(runs)} runs read; drawing the curves")
+    figs = curves(runs, out_dir)
+    timeline_fig = draw_timeline(study, out_dir) if study else None
+    preamble = [study_section(study)] if study else []
+    if timeline_fig:
+        preamble.append(f"![the study's timeline]({os.path.basename(timeline_fig)})")
+    preamble.append("Runs: " + run_links([r["dir"] for r in runs], out_dir))
+    return [
+        Section(None, preamble, "preamble"),
+        Section(
+            "Training curves",
+            ["\n".join(f"![{os.path.basename(p)}]({os.path.basename(p)})" for p in figs)],
+        ),
+        Section(
+            "Final returns",
+            [
+                "Final return: each seed's last deterministic evaluation. IQM: interquartile mean "
+                "over seeds with a 95% stratified-bootstrap interval (Agarwal et al. 2021)."
+                + no_eval_note(runs),
+                table(runs),
+            ],
+            "returns",
+        ),
+        Section("Sensitivity to swept hyperparameters", [sensitivity.section(runs, out_dir, ret)]),
+        Section("Does SAC beat PPO?", [sac_vs_ppo(runs)]),
+        Section(
+            "Compute cost",
+            [
+                "The study ran one trial at a time on a CPU: PPO 30 min per trial, SAC 1 h "
+                "(Hopper) and 6 h (HalfCheetah). Here every seed of a configuration runs in one "
+                "program, so the cost per trial is the run's wall-clock (compile included) "
+                "divided by its seeds.",
+                cost(runs),
+            ],
+        ),
+        Section(
+            "The same policies in Gymnasium",
+            [
+                "Each seed's final policy played in Gymnasium's own v4 environment on CPU MuJoCo. "
+                f"A seed is within tolerance when its Gymnasium mean is within {TOLERANCE:.0%} "
+                f"of its MJX mean (for MJX returns nearer zero than {NEAR_ZERO:.0f}: within "
+                f"{TOLERANCE * NEAR_ZERO:.0f} in absolute terms). Failed episodes: below half "
+                "their own seed's median return.",
+                gymnasium_section(runs),
+            ],
+        ),
+        Section(
+            "Robustness to perturbed physics",
+            [robustness.section([r["dir"] for r in runs], out_dir)],
+        ),
+        Section(
+            "Gaits",
+            [
+                "Labels from one deterministic episode per seed (the first the Gymnasium check "
+                "played, or one in MJX where a run has no check; thresholds: "
+                f"{th}).",
+                gait_section(runs, th, say) if with_gaits else "Not computed (--no-gaits).",
+            ],
+            "gaits",
+        ),
+    ]
+
+
+def markdown(parts: list[Section]) -> str:
+    """report.md: the title, then each section's heading and blocks, a blank line after each."""
+    lines = ["# rlbench report", ""]
+    for part in parts:
+        if part.title:
+            lines += [f"## {part.title}", ""]
+        for block in part.blocks:
+            lines += [block, ""]
+    return "\n".join(lines)
+
+
 def write_report(
     run_dirs: list[str],
     out_dir: str,
@@ -282,78 +389,18 @@ def write_report(
     say=None,
     study: dict | None = None,
 ) -> str:
-    from rlbench.evaluate import NEAR_ZERO
-    from rlbench.evaluate import TRANSFER_TOLERANCE as TOLERANCE
+    """report.md and report.html of the runs in ``out_dir``, from one list of sections;
+    -> report.md's path."""
+    from rlbench import report_html
 
-    th = th or gaits.GaitThresholds()
     runs = load(run_dirs)  # every input is read (and refused if damaged) before any output
     os.makedirs(out_dir, exist_ok=True)
-    if say:
-        say(f"{len(runs)} runs read; drawing the curves")
-    figs = curves(runs, out_dir)
-    timeline_fig = draw_timeline(study, out_dir) if study else None
-    parts = [
-        "# rlbench report",
-        "",
-        *([study_section(study), ""] if study else []),
-        *(
-            [f"![the study's timeline]({os.path.basename(timeline_fig)})", ""]
-            if timeline_fig
-            else []
-        ),
-        "Runs: " + ", ".join(f"`{d}`" for d in dict.fromkeys(r["dir"] for r in runs)),
-        "",
-        "## Training curves",
-        "",
-        *[f"![{os.path.basename(p)}]({os.path.basename(p)})" for p in figs],
-        "",
-        "## Final returns",
-        "",
-        "Final return: each seed's last deterministic evaluation. IQM: interquartile mean over "
-        "seeds with a 95% stratified-bootstrap interval (Agarwal et al. 2021)."
-        + no_eval_note(runs),
-        "",
-        table(runs),
-        "",
-        "## Sensitivity to swept hyperparameters",
-        "",
-        sensitivity.section(runs, out_dir, ret),
-        "",
-        "## Does SAC beat PPO?",
-        "",
-        sac_vs_ppo(runs),
-        "",
-        "## Compute cost",
-        "",
-        "The study ran one trial at a time on a CPU: PPO 30 min per trial, SAC 1 h (Hopper) and "
-        "6 h (HalfCheetah). Here every seed of a configuration runs in one program, so the cost "
-        "per trial is the run's wall-clock (compile included) divided by its seeds.",
-        "",
-        cost(runs),
-        "",
-        "## The same policies in Gymnasium",
-        "",
-        "Each seed's final policy played in Gymnasium's own v4 environment on CPU MuJoCo. A seed "
-        f"is within tolerance when its Gymnasium mean is within {TOLERANCE:.0%} of its MJX mean "
-        f"(for MJX returns nearer zero than {NEAR_ZERO:.0f}: within {TOLERANCE * NEAR_ZERO:.0f} "
-        "in absolute terms). Failed episodes: below half their own seed's median return.",
-        "",
-        gymnasium_section(runs),
-        "",
-        "## Robustness to perturbed physics",
-        "",
-        robustness.section([r["dir"] for r in runs], out_dir),
-        "",
-        "## Gaits",
-        "",
-        "Labels from one deterministic episode per seed (the first the Gymnasium check played, "
-        f"or one in MJX where a run has no check; thresholds: {th}).",
-        "",
-        gait_section(runs, th, say) if with_gaits else "Not computed (--no-gaits).",
-        "",
-    ]
+    parts = sections(runs, out_dir, with_gaits, th, say, study)
     path = os.path.join(out_dir, "report.md")
-    results.atomic_write(path, "\n".join(parts))
+    results.atomic_write(path, markdown(parts))
+    results.atomic_write(
+        os.path.join(out_dir, "report.html"), report_html.page(parts, runs, out_dir)
+    )
     return path
 
 

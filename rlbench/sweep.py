@@ -62,14 +62,14 @@ def init_fn(algo, cfg, env, swept: bool):
 
 
 def chunk_fn(algo, cfg, env, num: int, swept: bool):
-    """A trial's chunk of ``num`` iterations: (state, start) -> (state, metrics), or (state,
-    values, start) -> the same for a swept run."""
+    """A trial's chunk of ``num`` iterations: (state, start, total) -> (state, metrics), or
+    (state, values, start, total) -> the same for a swept run."""
     from rlbench.training import make_chunk
 
     if not swept:
         return make_chunk(algo, cfg, env, num)
-    return lambda state, values, start: make_chunk(algo, with_values(cfg, values), env, num)(
-        state, start
+    return lambda state, values, start, total: make_chunk(algo, with_values(cfg, values), env, num)(
+        state, start, total
     )
 
 

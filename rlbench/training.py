@@ -112,7 +112,8 @@ def scan_iterations(
     from 1) also evaluates, and so does the run's last (index ``total - 1``), so that a run's final
     evaluation is always of its final policy. Returns (state, metrics with leaves [num]). The
     iteration index is the scan's own input, not part of the seed-batched state, so under ``vmap``
-    the evaluation stays a real branch rather than being computed every iteration."""
+    the evaluation stays a real branch rather than being computed every iteration. ``start`` and
+    ``total`` may be traced: one compiled chunk serves every run length."""
 
     def body(state, i):
         state, metrics = update(state, i)
@@ -136,17 +137,24 @@ def evaluate_state(algo, cfg, env: TrainEnv, state, iteration) -> jax.Array:
 
 
 def make_chunk(algo, cfg, env: TrainEnv, num: int):
-    """(state, start_iteration) -> (state, metrics [num]): ``num`` iterations of the algorithm
-    module ``algo`` from ``start``."""
-    return lambda state, start: scan_iterations(
-        partial(algo.update, cfg, env),
-        partial(evaluate_state, algo, cfg, env),
-        state,
-        start,
-        num,
-        cfg.eval_every,
-        cfg.num_iterations,
-    )
+    """(state, start_iteration, total_iterations) -> (state, metrics [num]): ``num`` iterations
+    of the algorithm module ``algo`` from ``start`` in a run of ``total`` (by default the
+    config's). The total is an argument, not a constant of the program: extending a run
+    (``resume=RUN total_steps=N``) runs the program it compiled before, unless the algorithm's
+    own arithmetic depends on the length (PPO's annealed learning rate)."""
+
+    def chunk(state, start, total=cfg.num_iterations):
+        return scan_iterations(
+            partial(algo.update, cfg, env),
+            partial(evaluate_state, algo, cfg, env),
+            state,
+            start,
+            num,
+            cfg.eval_every,
+            total,
+        )
+
+    return chunk
 
 
 def make_train(algo, cfg, env: TrainEnv):

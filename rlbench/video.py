@@ -74,20 +74,38 @@ def frame_stride(dt: float, max_fps: float) -> int:
 
 
 def write_video(path: str, frames: np.ndarray, fps: float) -> None:
-    """An MP4 written under a temporary name and moved into place (never half a file)."""
-    import mediapy
-
-    from rlbench.rendering import encoder
+    """An MP4 of frames [T, H, W, 3] written under a temporary name and moved into place (never
+    half a file): H.264 through ffmpeg, or VP9 through OpenCV where there is no ffmpeg
+    (``rendering.encoder``)."""
+    from rlbench.rendering import OPENCV, encoder
     from rlbench.results import atomic_path
 
-    mediapy.set_ffmpeg(encoder())
+    how = encoder()
     tmp, commit = atomic_path(path)
     try:
-        mediapy.write_video(tmp, frames, fps=fps, crf=CRF)
+        if how == OPENCV:
+            _write_vp9(tmp, frames, fps)
+        else:
+            import mediapy
+
+            mediapy.set_ffmpeg(how)
+            mediapy.write_video(tmp, frames, fps=fps, crf=CRF)
         commit()
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def _write_vp9(path: str, frames: np.ndarray, fps: float) -> None:
+    import cv2
+
+    h, w = frames.shape[1:3]
+    writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*"vp09"), fps, (w, h))
+    try:
+        for f in frames:
+            writer.write(np.ascontiguousarray(f[..., ::-1]))  # OpenCV takes BGR
+    finally:
+        writer.release()
 
 
 def write_videos(

@@ -1,6 +1,11 @@
+import json
 import os
 import shutil
+import subprocess
+import sys
+import sysconfig
 import tempfile
+import venv
 
 import pytest
 
@@ -44,3 +49,97 @@ def renders():
     if not found.get("backend"):
         pytest.skip(f"needs pixels: {found['reason']}")
     return found
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def in_venv(env_dir, command, *args, cwd, timeout=300):
+    """A command of a venv (``bin/<command>``) run in ``cwd`` on the CPU, its output captured;
+    the checkout is not on its path."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    return subprocess.run(
+        [str(env_dir / "bin" / command), *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env={**env, "JAX_PLATFORMS": "cpu"},
+        timeout=timeout,
+    )
+
+
+@pytest.fixture(scope="session")
+def installed(tmp_path_factory):
+    """A venv holding only the rlbench wheel; its dependencies are this environment's, seen
+    through a .pth path entry (so nothing is downloaded), never the repository's sources. For
+    tests in xdist_group("quick"), so that one worker builds it once."""
+    base = tmp_path_factory.mktemp("install")
+    wheels = base / "wheels"
+    clean = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # only the wheel's rlbench
+    out = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), ROOT],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=clean,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    [wheel] = list(wheels.glob("rlbench-*.whl"))
+    env_dir = base / "venv"
+    venv.create(env_dir, with_pip=True)
+    site = subprocess.run(
+        [
+            str(env_dir / "bin" / "python"),
+            "-c",
+            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
+        ],
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    with open(os.path.join(site, "dependencies.pth"), "w") as f:
+        f.write(sysconfig.get_paths()["purelib"] + "\n")
+    out = subprocess.run(
+        [str(env_dir / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=clean,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    return env_dir, wheel
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--reuse-quick-study",
+        action="store_true",
+        help="read the quick study the last full test run made (pytest's cache) instead of "
+        "running it again: for a second pass over tests that only read it (.ci/run's browser test)",
+    )
+
+
+@pytest.fixture(scope="session")
+def quick_study(request, tmp_path_factory):
+    """README's main job run once per test run, from the installed wheel in a directory that is
+    not the checkout: (that directory, the completed process). The tests that read a quick study
+    share it (tests in xdist_group("quick")); a copy is kept in pytest's cache for
+    ``--reuse-quick-study``."""
+    cache = getattr(request.config, "cache", None)
+    kept = cache.mkdir("quick_study") if cache is not None else None
+    if request.config.getoption("--reuse-quick-study"):
+        if kept is None or not (kept / "process.json").exists():
+            pytest.fail("--reuse-quick-study: no quick study kept by an earlier full run")
+        done = json.loads((kept / "process.json").read_text())
+        return str(kept), subprocess.CompletedProcess(**done)
+    env_dir, _ = request.getfixturevalue("installed")
+    root = tmp_path_factory.mktemp("main_job")
+    out = in_venv(
+        env_dir, "rlbench-study", "study=quick", "out_dir=studies", cwd=root, timeout=1500
+    )
+    if kept is not None:
+        shutil.rmtree(kept, ignore_errors=True)
+        shutil.copytree(root, kept)
+        done = {"args": out.args, "returncode": out.returncode}
+        done.update(stdout=out.stdout, stderr=out.stderr)
+        (kept / "process.json").write_text(json.dumps(done))
+    return str(root), out

@@ -219,15 +219,13 @@ def test_scaling_small(tmp_path):
     )
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     record = json.loads(path.read_text())
-    assert record["visible"] == 4
+    assert record["visible"] == 2
     rows = record["results"]
     assert [(r["mode"], r["devices"], r["seeds"]) for r in rows] == [
         ("weak", 1, 1),
         ("weak", 2, 2),
-        ("weak", 4, 4),
-        ("strong", 1, 4),
-        ("strong", 2, 4),
-        ("strong", 4, 4),
+        ("strong", 1, 2),
+        ("strong", 2, 2),
     ]
     assert all(r["run_s"] > 0 and r["efficiency"] > 0 for r in rows)
 

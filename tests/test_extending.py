@@ -139,3 +139,30 @@ def test_a_registered_algorithm_sweeps_the_fields_it_declares(tmp_path):
     assert lines[0] == "6"
     assert lines[1].startswith("sweep.algo.policy_delay: policy_delay shapes the program")
     assert "sweepable for algo=td3: ['learning_rate', 'gamma', 'tau'" in lines[1]
+
+
+def test_the_quick_preset_gives_an_outside_algorithm_the_sizes_it_registered(tmp_path):
+    """experiment=quick has per-algorithm sizes in configs/experiment_algo/ for the built-in
+    algorithms; TD3 brings its own (rlbench.register(..., quick=...)), which the command line
+    still overrides, and an algorithm registered without them is refused in one line instead of
+    training a full-size run."""
+    code = (
+        "from rlbench import cli, config\n"
+        "r, a, _ = cli.build(['algo=td3', 'env=hopper', 'experiment=quick'])\n"
+        "print(a.total_steps, a.num_envs, list(a.actor_hidden), r.seeds)\n"
+        "a = cli.build(['algo=td3', 'experiment=quick', 'total_steps=8000'])[1]\n"
+        "print(a.total_steps)\n"
+        "from rlbench_td3.td3 import TD3Config\n"
+        "config.register('td3_plain', TD3Config, 'rlbench_td3.td3', schema=None)\n"
+        "try:\n"
+        "    cli.build(['algo=td3_plain', 'experiment=quick'])\n"
+        "except cli.CommandLineError as e:\n"
+        "    print(e)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, env=_env(), capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    lines = [ln for ln in out.stdout.strip().splitlines() if "warp" not in ln]
+    assert lines[0] == "4000 4 [64, 64] 2" and lines[1] == "8000"
+    assert lines[2].startswith("experiment=quick has no sizes for algo=td3_plain")

@@ -77,15 +77,37 @@ def test_resuming_a_finished_run_changes_nothing(finished):
 
 
 def test_total_steps_extends_a_run_and_the_first_command_is_kept(finished, tmp_path):
+    """Extending a finished run runs the program it compiled before (the run's length is an
+    argument of its chunks, not a constant), so it prints no compile line, only the load from
+    the compilation cache; its metrics and policy equal those of a run made with that length
+    from the start (its first length, 30 iterations, is a multiple of eval_every, so the forced
+    last evaluation of the first run is one the longer run makes too)."""
+    import numpy as np
+
     d = str(tmp_path / "extended")
     shutil.copytree(finished, d)
-    out = cli([f"resume={d}", "total_steps=16000"])
+    out = cli([f"resume={d}", "total_steps=15600"])
     assert out.returncode == 0, out.stderr[-2000:]
+    assert "compiled in" not in out.stderr and "compiling" not in out.stderr, out.stderr[-2000:]
+    assert "loaded from the compilation cache" in out.stderr
     s = results.read_summary(d)
-    assert s["complete"] and s["iterations"] == 40 and s["iterations_planned"] == 40
+    assert s["complete"] and s["iterations"] == 39 and s["iterations_planned"] == 39
     assert s["command"].startswith("python -m rlbench.run algo=ppo")
-    assert len(s["resumed"]) == 1 and "total_steps=16000" in s["resumed"][0]["command"]
-    assert results.read_metrics(d)["env_steps"].shape == (2, 40)
+    assert len(s["resumed"]) == 1 and "total_steps=15600" in s["resumed"][0]["command"]
+    whole = str(tmp_path / "whole")
+    longer = ["total_steps=15600" if o.startswith("total_steps=") else o for o in PPO]
+    out = cli([*longer, f"hydra.run.dir={whole}"])
+    assert out.returncode == 0, out.stderr[-2000:]
+    got, want = results.read_metrics(d), results.read_metrics(whole)
+    assert got["env_steps"].shape == (2, 39)
+    for k in want:
+        if k != "wall_seconds":
+            np.testing.assert_array_equal(got[k], want[k], err_msg=k)
+    with (
+        open(os.path.join(d, "policy.msgpack"), "rb") as a,
+        open(os.path.join(whole, "policy.msgpack"), "rb") as b,
+    ):
+        assert a.read() == b.read()
     out = cli([f"resume={d}", "total_steps=4000"])
     assert out.returncode == 2 and "total_steps" in out.stderr
 
@@ -162,9 +184,11 @@ def test_ctrl_c_during_compilation_ends_in_one_line_and_resume_starts_over(tmp_p
     assert results.read_summary(d)["complete"]
 
 
-def test_a_second_ctrl_c_aborts_at_once_with_one_line(tmp_path):
+def test_a_second_ctrl_c_aborts_at_once_with_one_line(tmp_path, monkeypatch):
     d = str(tmp_path / "aborted")
     log_path = tmp_path / "log"
+    # a real compile, long enough to interrupt (this run's program is in the tests' cache)
+    monkeypatch.setenv("RLBENCH_COMPILATION_CACHE", "off")
     with open(log_path, "w") as log:
         proc = cli([*PPO, f"hydra.run.dir={d}"], wait=False, log=log)
         wait_for(lambda: "compiling" in open(log_path).read(), proc)

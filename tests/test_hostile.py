@@ -96,16 +96,56 @@ RUN_BAD = [
 ]
 
 
+def call_main(module: str, args: list[str], cwd, capfd, monkeypatch):
+    """``module.main(args)`` in this process, in ``cwd``: (exit code, stderr, seconds). An
+    exception other than SystemExit fails the test, as a traceback would on the command line
+    (each entry point's own process is checked once, by test_every_entry_point_...)."""
+    import importlib
+
+    main = importlib.import_module(module).main
+    monkeypatch.chdir(cwd)
+    monkeypatch.setattr(sys, "argv", [module, *args])
+    capfd.readouterr()
+    t0 = time.perf_counter()
+    with pytest.raises(SystemExit) as stop:
+        main(list(args))
+    seconds = time.perf_counter() - t0
+    code = stop.value.code
+    return (code if isinstance(code, int) else 1), capfd.readouterr().err.strip(), seconds
+
+
 @pytest.mark.parametrize("args,named", RUN_BAD, ids=[" ".join(a) for a, _ in RUN_BAD])
-def test_run_refuses_bad_input_in_one_line(args, named, tmp_path):
-    out, seconds = run_cli("rlbench.run", args, tmp_path)  # out_dir: tmp_path/runs
-    err = out.stderr.strip()
-    assert out.returncode != 0, err
-    assert "Traceback" not in err and named in err, err
+def test_run_refuses_bad_input_in_one_line(args, named, tmp_path, capfd, monkeypatch):
+    code, err, seconds = call_main("rlbench.run", args, tmp_path, capfd, monkeypatch)
+    assert code != 0, err
+    assert named in err, err
     assert len([ln for ln in err.splitlines() if ln.startswith("rlbench")]) >= 1
     assert seconds < 60, seconds
     assert not (tmp_path / "runs").exists()  # nothing created
     assert not [p for p in tmp_path.iterdir() if p.name not in ("runs",)]
+
+
+# one bad input per entry point, in a process of its own: refused in one line, no traceback
+ENTRY_POINTS = [
+    ("rlbench.run", ["algo.gamma=1.5"], "algo.gamma"),
+    ("rlbench.study", ["seeds=0"], "seeds"),
+    ("rlbench.report", ["{empty}"], "summary.json"),
+    ("rlbench.video", ["{fake}", "--width", "0"], "--width"),
+    ("rlbench.evaluate", ["{fake}", "--episodes", "0"], "--episodes"),
+    ("rlbench.robustness", ["{fake}", "--episodes", "0"], "--episodes"),
+]
+
+
+@pytest.mark.parametrize("module,args,named", ENTRY_POINTS, ids=[m for m, _, _ in ENTRY_POINTS])
+def test_every_entry_point_refuses_in_its_own_process_without_a_traceback(
+    module, args, named, damaged, tmp_path
+):
+    args = [a.format(**damaged) for a in args]
+    out, seconds = run_cli(module, args, tmp_path)
+    err = out.stderr.strip()
+    assert out.returncode != 0, err
+    assert "Traceback" not in err and named in err.splitlines()[-1], err
+    assert seconds < 60
 
 
 def test_resume_refuses_every_override_but_total_steps(fake_run, tmp_path):
@@ -169,14 +209,14 @@ def damaged(tmp_path_factory, fake_run):
 @pytest.mark.parametrize(
     "module,args,named", TOOLS_BAD, ids=[f"{m} {' '.join(a)}" for m, a, _ in TOOLS_BAD]
 )
-def test_tools_explain_bad_input_in_one_line(module, args, named, damaged, tmp_path):
+def test_tools_explain_bad_input_in_one_line(
+    module, args, named, damaged, tmp_path, capfd, monkeypatch
+):
     args = [a.format(**damaged) for a in args]
-    out, seconds = run_cli(
-        module, [*args, *(["--out", str(tmp_path / "r")] if "report" in module else [])], tmp_path
-    )
-    err = out.stderr.strip()
-    assert out.returncode != 0, err
-    assert "Traceback" not in err and named in err, err
+    args += ["--out", str(tmp_path / "r")] if "report" in module else []
+    code, err, seconds = call_main(module, args, tmp_path, capfd, monkeypatch)
+    assert code != 0, err
+    assert named in err, err
     assert seconds < 60
     assert not (tmp_path / "r").exists() and not (tmp_path / "studies").exists()
 

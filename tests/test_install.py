@@ -5,67 +5,15 @@ import os
 import subprocess
 import sys
 import sysconfig
-import venv
 
 import pytest
 
-pytestmark = pytest.mark.xdist_group("quick")  # one worker builds the wheel and venv once
+from tests.conftest import in_venv, render_probe
+
+# one worker builds the wheel, the venv and the quick study once (tests/conftest.py's fixtures)
+pytestmark = pytest.mark.xdist_group("quick")
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-@pytest.fixture(scope="module")
-def installed(tmp_path_factory):
-    """A venv holding only the rlbench wheel; its dependencies are this environment's, seen
-    through a .pth path entry (so nothing is downloaded), never the repository's sources."""
-    base = tmp_path_factory.mktemp("install")
-    wheels = base / "wheels"
-    out = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), ROOT],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert out.returncode == 0, out.stderr[-2000:]
-    [wheel] = list(wheels.glob("rlbench-*.whl"))
-    env_dir = base / "venv"
-    venv.create(env_dir, with_pip=True)
-    site = subprocess.run(
-        [
-            str(env_dir / "bin" / "python"),
-            "-c",
-            "import sysconfig; print(sysconfig.get_paths()['purelib'])",
-        ],
-        capture_output=True,
-        text=True,
-    ).stdout.strip()
-    with open(os.path.join(site, "dependencies.pth"), "w") as f:
-        f.write(sysconfig.get_paths()["purelib"] + "\n")
-    out = subprocess.run(
-        [str(env_dir / "bin" / "python"), "-m", "pip", "install", "-q", "--no-deps", str(wheel)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert out.returncode == 0, out.stderr[-2000:]
-    return env_dir, wheel
-
-
-def _env():
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    return {**env, "JAX_PLATFORMS": "cpu"}
-
-
-def _in_venv(env_dir, command, *args, cwd, timeout=300):
-    """A command of the fresh venv (``bin/<command>``) run in ``cwd``, its output captured."""
-    return subprocess.run(
-        [str(env_dir / "bin" / command), *args],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-        env=_env(),
-        timeout=timeout,
-    )
 
 
 def test_the_wheel_carries_the_configs(installed):
@@ -88,29 +36,30 @@ def test_the_wheel_carries_the_configs(installed):
 )
 def test_every_console_script_answers_help(installed, script, tmp_path):
     env_dir, _ = installed
-    out = _in_venv(env_dir, script, "--help", cwd=tmp_path)
+    out = in_venv(env_dir, script, "--help", cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "rlbench" in (out.stdout + out.stderr).lower()
 
 
-def test_the_installed_package_runs_the_main_job_outside_the_repository(installed, tmp_path):
+def test_the_installed_package_runs_the_main_job_outside_the_repository(installed, quick_study):
     """README's main job, the quick study, from the wheel in a directory that is not the
     checkout; its report answers from its run files (tests/test_study.py checks how)."""
-    from tests.conftest import render_probe
     from tests.test_study import check_quick_study
 
     env_dir, _ = installed
-    where = _in_venv(
-        env_dir, "python", "-c", "import rlbench; print(rlbench.__file__)", cwd=tmp_path
+    root, out = quick_study
+    where = in_venv(
+        env_dir, "python", "-c", "import rlbench; print(rlbench.__file__)", cwd=root
     ).stdout
     assert str(env_dir) in where and ROOT not in where  # the wheel's copy, not the checkout
-    out = _in_venv(
-        env_dir, "rlbench-study", "study=quick", "out_dir=studies", cwd=tmp_path, timeout=1500
-    )
     assert out.returncode == 0, out.stderr[-3000:]
     films = bool(render_probe().get("backend"))
     assert films or out.stderr.count("videos skipped") == 1, out.stderr[-3000:]
-    check_quick_study(tmp_path / "studies", films)
+    check_quick_study(os.path.join(root, "studies"), films)
+
+
+def _clean_env():
+    return {**{k: v for k, v in os.environ.items() if k != "PYTHONPATH"}, "JAX_PLATFORMS": "cpu"}
 
 
 def test_a_source_checkout_on_pythonpath_runs_uninstalled(tmp_path):
@@ -118,7 +67,7 @@ def test_a_source_checkout_on_pythonpath_runs_uninstalled(tmp_path):
     site's .pth files (so no editable install's mapping), ``rlbench.configs`` is the top-level
     configs/ folder and a command composes its configuration."""
     deps = sysconfig.get_paths()["purelib"]
-    env = {**_env(), "PYTHONPATH": os.pathsep.join([ROOT, deps])}
+    env = {**_clean_env(), "PYTHONPATH": os.pathsep.join([ROOT, deps])}
     code = (
         "import rlbench.configs, importlib.resources as r; from rlbench import cli;"
         "print(rlbench.configs.__path__[0]);"

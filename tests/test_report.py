@@ -1,6 +1,8 @@
 """The report's pieces (the whole report of real runs is the quick study's, tests/test_study.py),
 and a video of a few frames rendered on the CPU."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -49,7 +51,36 @@ def test_video_of_a_few_frames_on_cpu(tmp_path, renders):
     assert len(mediapy.read_video(str(path))) == 4
 
 
+def test_without_ffmpeg_videos_are_vp9_through_opencv(tmp_path, monkeypatch):
+    """Where neither a system ffmpeg nor imageio-ffmpeg's is there (a GPU image, to keep its
+    wheelhouse small), the encoder is OpenCV's own FFmpeg: VP9 in an MP4, every frame there,
+    in RGB order."""
+    pytest.importorskip("cv2", reason="needs OpenCV (the dev extra has it)")
+    import shutil
+
+    import mediapy
+
+    from rlbench import rendering
+    from rlbench.video import write_video
+
+    real = rendering.encoder()
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
+    assert rendering.encoder() == rendering.OPENCV
+    frames = np.zeros((6, 32, 48, 3), np.uint8)
+    frames[..., 0] = 200  # red: a swapped channel order would read back blue
+    frames[3:, ..., 1] = 120
+    path = tmp_path / "v.mp4"
+    write_video(str(path), frames, fps=10)
+    monkeypatch.undo()
+    mediapy.set_ffmpeg(real)
+    back = mediapy.read_video(str(path))
+    assert back.shape == frames.shape
+    assert np.abs(back.astype(int) - frames).mean() < 12
+
+
 def _cost_run(steps: int, seconds: float) -> dict:
+
     summary = {
         "algo": "ppo",
         "env": "halfcheetah",

@@ -4,6 +4,7 @@ study of its own puts one run on each device, stops cleanly and resumes without 
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -51,6 +52,11 @@ def check_quick_study(root, films: bool = True) -> None:
     ):
         assert heading in text, heading
     assert "Study `quick`: 2 runs x 2 seeds" in text
+    # report.html is written from the same sections, in the same order
+    page = open(os.path.join(d, "report.html")).read()
+    assert re.findall(r"<h2>(.*?)</h2>", page) == re.findall(r"^## (.+)$", text, re.M)
+    # runs named relative to the report, so that its links work wherever the study is copied
+    assert "Runs: [ppo_halfcheetah](ppo_halfcheetah/), [sac_halfcheetah](sac_halfcheetah/)" in text
     for label in ("ppo_halfcheetah", "sac_halfcheetah"):
         run = os.path.join(d, label)
         s = results.read_summary(run)
@@ -87,22 +93,29 @@ def _mtimes(d, names):
 RUNS = ("ppo_halfcheetah", "sac_halfcheetah")
 
 
-@pytest.mark.xdist_group("study")
-def test_a_study_that_cannot_render_finishes_and_a_stuck_video_stops_it(tmp_path):
-    """Where nothing renders (GLFW without a display), the quick study says once why its videos
-    are skipped, writes its report and exits 0, within a time a hang would exceed. Resumed where
-    rendering works but the encoder hangs (an ffmpeg that never returns), it stops within 10 s
-    of SIGTERM, keeping everything; resumed again, it films both runs without training or
-    checking anything again."""
+@pytest.mark.xdist_group("quick")  # the main job's quick study, run once (tests/conftest.py)
+def test_a_study_that_cannot_render_finishes_and_a_stuck_video_stops_it(tmp_path, quick_study):
+    """A copy of the quick study without its videos, resumed where nothing renders (GLFW
+    without a display): it says once why its videos are skipped, writes its report and exits 0,
+    within a time a hang would exceed. Resumed where rendering works but the encoder hangs (an
+    ffmpeg that never returns), it stops within 10 s of SIGTERM, keeping everything; resumed
+    again, it films both runs without training or checking anything again."""
+    root, made = quick_study
+    assert made.returncode == 0, made.stderr[-3000:]
+    d = str(tmp_path / "s" / os.path.basename(only_study_dir(os.path.join(root, "studies"))))
+    shutil.copytree(only_study_dir(os.path.join(root, "studies")), d)
+    for r in RUNS:
+        shutil.rmtree(os.path.join(d, r, "videos"), ignore_errors=True)
+    sessions = len(json.load(open(os.path.join(d, "study.json")))["sessions"])
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env.pop("RLBENCH_DEFAULT_MUJOCO_GL", None)
+    env.pop("PYOPENGL_PLATFORM", None)
     env.update(JAX_PLATFORMS="cpu", PYTHONPATH=ROOT, MUJOCO_GL="glfw")
-    cmd = [sys.executable, "-m", "rlbench.study", "study=quick", f"out_dir={tmp_path / 's'}"]
+    cmd = [sys.executable, "-m", "rlbench.study", f"resume={d}"]
     out = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr[-3000:]
     assert out.stderr.count("videos skipped") == 1 and "Traceback" not in out.stderr
     assert "GLFW" not in out.stderr.replace("MUJOCO_GL=glfw", ""), out.stderr[-3000:]
-    d = only_study_dir(tmp_path / "s")
     assert os.path.exists(os.path.join(d, "report.md"))
     assert not any(os.path.exists(os.path.join(d, r, "videos", "mosaic.mp4")) for r in RUNS)
     kept = _mtimes(d, ("summary.json", "gymnasium_eval.json"))
@@ -151,7 +164,7 @@ def test_a_study_that_cannot_render_finishes_and_a_stuck_video_stops_it(tmp_path
         assert os.path.getsize(os.path.join(d, r, "videos", "mosaic.mp4")) > 1000
         assert os.path.exists(os.path.join(d, r, "videos", "mosaic.png"))
     record = json.load(open(os.path.join(d, "study.json")))
-    assert [x["resumed"] for x in record["sessions"]] == [False, True, True]
+    assert [x["resumed"] for x in record["sessions"]][sessions:] == [True, True, True]
     last = record["sessions"][-1]
     assert last["jobs"]["ppo_halfcheetah/train"]["status"] == "done earlier"
     assert set(last["timeline"]) == set(RUNS) and "video" in last["timeline"]["ppo_halfcheetah"]

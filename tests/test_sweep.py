@@ -174,7 +174,7 @@ def test_every_declared_sweepable_field_traces_as_a_value(name):
     assert set(values) == set(fields)
     state = jax.eval_shape(over_seeds(sweep.init_fn(algo, algo_cfg, env, True), 2), keys, values)
     chunk = over_seeds(sweep.chunk_fn(algo, algo_cfg, env, 1, True), 2)
-    _, metrics = jax.eval_shape(chunk, state, values, 0)
+    _, metrics = jax.eval_shape(chunk, state, values, 0, algo_cfg.num_iterations)
     assert metrics["eval_return"].shape == (run_cfg.trials, 1)
 
 

@@ -1,22 +1,29 @@
-"""Trims the carried wheelhouse (.whl) under the 64 MiB a GPU call may carry (see setup.sh).
+"""Trims the carried wheelhouse (.whl) to what the GPU host imports (see setup.sh), 19 MiB with
+pyopengl, so that a filming call carries the checkout, the wheels and the GL loaders in
+about 40 of its 64 MiB (``benchmarks/gpu/carry.py`` says how much before a call).
 
 Run from the repository root after `bash ../shared/gpu-wheelhouse.sh ...` (the line in setup.sh):
     python benchmarks/gpu/repack_wheels.py
 It removes the wheels nothing on the GPU host imports: mujoco_studio (the viewer, 8.7 MB), arch,
 rliable, websockets and flask_cors (nothing rlbench, brax's trainers or MJX import; 1.7 MB), and
-jedi and parso (IPython's optional completion; mediapy imports IPython.display; 5 MB). It keeps
-pyopengl (MuJoCo's EGL renderer), and recompresses imageio_ffmpeg (the ffmpeg binary videos are
-encoded with; the host has no system ffmpeg) with LZMA, 27 MB -> about 17 MB. It rewrites mujoco_mjx without mujoco/mjx/test_data/ (6.5
-MB of MJX's own test models, never read) and tfp_nightly without substrates/numpy/ and without
-python/ but for python/internal/, python/__init__.py and python/version.py (distrax imports only
-the JAX substrate, which reads those; 7.0 MB -> 2.7 MB; the SAC tests pass with it), dropping the
-removed files' lines from each wheel's dist-info/RECORD.
+imageio-ffmpeg (19 MB) with IPython and what it needs (mediapy imports IPython): there videos
+are encoded with the OpenCV the GPU image has (VP9, ``rlbench.rendering.encoder``), and mediapy
+is never imported. It keeps pyopengl (MuJoCo's EGL renderer). It rewrites mujoco_mjx without
+mujoco/mjx/test_data/ (6.5 MB of MJX's own test models, never read) and tfp_nightly without
+substrates/numpy/ and without python/ but for python/internal/, python/__init__.py and
+python/version.py (distrax imports only the JAX substrate, which reads those; 7.0 MB -> 2.7 MB;
+the SAC tests pass with it), dropping the removed files' lines from each wheel's
+dist-info/RECORD.
 """
 
 import pathlib
 import zipfile
 
 UNUSED = ("mujoco_studio-", "arch-", "rliable-", "websockets-", "flask_cors-", "jedi-", "parso-")
+# the ffmpeg wheel and IPython's family: videos are encoded with the image's OpenCV there
+UNUSED += ("imageio_ffmpeg-", "ipython-", "ipython_pygments_lexers-", "matplotlib_inline-")
+UNUSED += ("pexpect-", "ptyprocess-", "prompt_toolkit-", "wcwidth-", "stack_data-", "executing-")
+UNUSED += ("asttokens-", "pure_eval-", "traitlets-")
 
 
 _TFP_FILES = (
@@ -67,8 +74,6 @@ def main() -> None:
             repack(wheel, _mjx_keep)
         elif wheel.name.startswith("tfp_nightly-"):
             repack(wheel, _tfp_keep)
-        elif wheel.name.startswith("imageio_ffmpeg-"):
-            repack(wheel, lambda name: True, zipfile.ZIP_LZMA)
     kept = list(whl.glob("*.whl"))
     print(f"{len(kept)} wheels, {sum(w.stat().st_size for w in kept) / 2**20:.1f} MiB")
 
