@@ -141,7 +141,7 @@ def _activation(name: str):
 
 def check_sac_temperature(run_cfg, cfg, env) -> None:
     """Brax's SAC aims its temperature at -0.5 x the action dimension: the rlbench side must too."""
-    from rlbench.algos.sac_learner import target_entropy
+    from rlbench.algos.sac.learner import target_entropy
 
     aimed = target_entropy(cfg, env.action_size)  # null in the config means -action_size
     if aimed != -0.5 * env.action_size:
@@ -223,8 +223,8 @@ def chunk_length(iterations: int, chunks: int) -> int:
 def run_rlbench(algo: str, overrides: list[str], steps: int, chunks: int) -> dict:
     import jax
 
-    from rlbench.programs import Programs
-    from rlbench.results import final_returns
+    from rlbench.storage.results import final_returns
+    from rlbench.training.programs import Programs
 
     run_cfg, cfg = compose([*overrides, "seeds=1", f"total_steps={steps}"])
     programs = Programs.of(run_cfg, cfg)  # a run's own programs (rlbench.programs)

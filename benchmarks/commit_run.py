@@ -32,7 +32,7 @@ SKIP_SUFFIXES = (".mp4", ".npz", ".lock")
 
 def metrics_xz(run_dir: str) -> bytes:
     """The run's metrics (any form) as the committed ``metrics.csv.xz``."""
-    from rlbench import results
+    from rlbench.storage import results
 
     text = results.metrics_csv(results.read_metrics(run_dir))
     return lzma.compress(text.encode(), preset=9 | lzma.PRESET_EXTREME)
@@ -45,7 +45,7 @@ def sha256(path: str) -> str:
 
 def copy_run(src: str, dest: str, digest_only: bool = False) -> list[str]:
     """``src`` into ``dest`` in committed form (above); -> the files written, relative to dest."""
-    from rlbench import results
+    from rlbench.storage import results
 
     if not os.path.exists(os.path.join(src, "summary.json")):
         raise SystemExit(f"commit_run.py: {src}: no summary.json (not a finished run directory)")

@@ -6,7 +6,7 @@ import threading
 
 
 def environment_record(argv) -> dict:
-    from rlbench.provenance import environment_record as record
+    from rlbench.storage.provenance import environment_record as record
 
     return record(argv)
 
@@ -31,7 +31,7 @@ _HYDRA = threading.Lock()  # hydra's global state is not thread-safe
 
 def compose(overrides: list[str]):
     """(RunConfig, algorithm config) exactly as ``python -m rlbench.run <overrides>`` builds them."""
-    from rlbench import cli
+    from rlbench.config import hydra as cli
 
     with _HYDRA:
         return cli.build(list(overrides))[:2]

@@ -43,7 +43,7 @@ def _curve(run_dir: str, trials: list[int] | None = None):
     evaluation of a run's metrics; ``trials``: the rows of one swept value (None: all)."""
     import numpy as np
 
-    from rlbench.results import read_metrics
+    from rlbench.storage.results import read_metrics
 
     m = read_metrics(run_dir)
     ev = m["eval_return"] if trials is None else m["eval_return"][trials]
@@ -112,7 +112,7 @@ def diagnosis_figure(path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from rlbench import results
+    from rlbench.storage import results
 
     rows = diagnosis_rows()
     if not rows:
@@ -207,7 +207,7 @@ def pair_figure(path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from rlbench import results
+    from rlbench.storage import results
 
     bodies = [b for b in BODIES if len(_pair(b)) == 2]
     fig, axes = plt.subplots(1, len(bodies), figsize=(5.5 * len(bodies), 3.8), squeeze=False)

@@ -2,7 +2,7 @@
 layers, 5 seeds) on a loaded CPU, each variant in a fresh process:
 
 - ``rlbench``: rlbench's orthogonal initialiser (each QR one matrix at a time) with rlbench's
-  one OpenBLAS thread (``rlbench/blas_threads.py``);
+  one OpenBLAS thread (``rlbench/runtime/blas_threads.py``);
 - ``rlbench_openblas_per_core``: the same with OpenBLAS's default, a thread per core;
 - ``control``: no LAPACK call at all (as many 256 x 256 matrix products, vmapped alike): where a
   variant's calls match the control's, their slow calls are the load's, not the initialiser's;
@@ -38,7 +38,7 @@ def per_call_times(which: str, calls: int) -> list[float]:
     import jax.numpy as jnp
     import numpy as np
 
-    from rlbench.networks import MLP, TwinQ
+    from rlbench.core.networks import MLP, TwinQ
 
     if which == "rlbench":
         net, q = MLP((256, 256), 12), TwinQ((256, 256))
@@ -101,7 +101,7 @@ def main(argv=None):
     os.environ.setdefault("JAX_PLATFORMS", "cpu")
     import numpy as np
 
-    from rlbench.provenance import environment_record
+    from rlbench.storage.provenance import environment_record
 
     # spawned, not forked: this process has imported JAX, and a fork of a process whose XLA
     # thread pools exist can hang in the child whatever the initialiser
@@ -143,7 +143,7 @@ def main(argv=None):
             b.join()
     record = {**environment_record(sys.argv), "load_processes": len(burners), "results": rows}
     if args.out:
-        from rlbench.results import write_json
+        from rlbench.storage.results import write_json
 
         write_json(args.out, record)
     return record

@@ -22,7 +22,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from rlbench import results  # noqa: E402
-from rlbench.robustness import KINDS, NOMINAL, RESULT_FILE  # noqa: E402
+from rlbench.evaluation.robustness import KINDS, NOMINAL, RESULT_FILE  # noqa: E402
 
 
 def perturb_mj(model, kind: str, value: float) -> None:
@@ -40,8 +40,8 @@ def perturb_mj(model, kind: str, value: float) -> None:
 
 def play(run, s: int, kind: str, value: float, episodes: int, seed: int) -> list[float]:
     """Seed ``s``'s policy for ``episodes`` Gymnasium episodes on the perturbed body (the
-    Gymnasium check's own episodes, ``rlbench.evaluate.play_seed``)."""
-    from rlbench.evaluate import play_seed
+    Gymnasium check's own episodes, ``rlbench.evaluation.gymnasium.play_seed``)."""
+    from rlbench.evaluation.gymnasium import play_seed
 
     rng = np.random.default_rng(seed + s)
     noise = value if kind == "obs_noise" else 0.0
@@ -57,8 +57,8 @@ def play(run, s: int, kind: str, value: float, episodes: int, seed: int) -> list
 
 
 def main(argv=None) -> None:
-    from rlbench.evaluate import load_run
-    from rlbench.provenance import environment_record
+    from rlbench.evaluation.loading import load_run
+    from rlbench.storage.provenance import environment_record
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("run")

@@ -65,7 +65,7 @@ def warm_state(cfg, env, seeds: int):
     import jax
 
     from rlbench.algos import sac
-    from rlbench.parallel import over_seeds, seed_keys
+    from rlbench.core.parallel import over_seeds, seed_keys
 
     state = jax.jit(over_seeds(lambda k: sac.init(cfg, env, k)))(seed_keys(0, seeds))
     buf = state.buffer
@@ -78,8 +78,9 @@ def updates_program(cfg, env, blocks: int):
     """(state) -> state: ``blocks`` vectorised steps' gradient updates over seeds, no env step."""
     import jax
 
-    from rlbench.algos import sac, sac_learner
-    from rlbench.parallel import over_seeds
+    from rlbench.algos import sac
+    from rlbench.algos.sac import learner as sac_learner
+    from rlbench.core.parallel import over_seeds
 
     sp = sac_learner.spec(cfg, env.action_size)
 
@@ -168,8 +169,9 @@ def part_updates(args, variants, out_dir: str) -> list[dict]:
 
 
 def part_train(args, overrides: list[str], out_dir: str) -> dict:
-    from rlbench import cli, results
-    from rlbench.launch import run_one
+    from rlbench.config import hydra as cli
+    from rlbench.storage import results
+    from rlbench.training.launch import run_one
 
     run_dir = os.path.join(out_dir, f"train_{args.label}")
     run_cfg, cfg, _ = cli.build(
@@ -241,9 +243,11 @@ def main(argv=None):
     p.add_argument("--label", default="default", help="names this process's rows (XLA flags)")
     p.add_argument("--out", default=None)
     args = p.parse_args(argv)
-    from rlbench.console import quiet
+    from rlbench.runtime import cache
+    from rlbench.runtime.noise import quiet
 
     quiet()
+    cache.enable()
     import jax
 
     args.base = [f"experiment={args.preset}"] + (SMALL if args.small else [])
@@ -260,7 +264,7 @@ def main(argv=None):
 
     def save(row):
         record["rows"].append(row)
-        from rlbench.results import write_json
+        from rlbench.storage.results import write_json
 
         write_json(out, record)
 

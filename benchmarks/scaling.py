@@ -2,7 +2,7 @@
 number of seeds per device (weak scaling) and at a fixed total (strong scaling).
 
 Each point compiles the preset's training chunk with the seeds split over that many devices
-(``rlbench.parallel.SeedSharding``), then times ``--iterations`` iterations (median of repeats).
+(``rlbench.core.parallel.SeedSharding``), then times ``--iterations`` iterations (median of repeats).
 Reported: wall-clock, env steps/s, and efficiency against one device (weak: T(1)/T(n); strong:
 T(1)/(n T(n))).
 
@@ -35,7 +35,7 @@ from benchmarks.seeds import NO_EVAL, PRESETS  # noqa: E402
 def measure(label: str, devices: int, seeds: int, iterations: int, repeats: int) -> dict:
     import jax
 
-    from rlbench.programs import Programs
+    from rlbench.training.programs import Programs
 
     run_cfg, cfg = compose([*PRESETS[label], f"seeds={seeds}", f"devices={devices}", NO_EVAL])
     programs = Programs.of(run_cfg, cfg)  # a run's own programs, its seeds over ``devices``

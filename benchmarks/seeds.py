@@ -98,8 +98,8 @@ PRESETS = {
 def build(label: str, seeds: int, iterations: int, extra: list[str] = ()):
     """-> (compiled chunk, fresh-state maker, env steps per seed, compile s, bytes). `extra`:
     hydra overrides applied after the preset's (``--overrides``). The programs are a run's own
-    (``rlbench.programs``)."""
-    from rlbench.programs import Programs
+    (``rlbench.training.programs``)."""
+    from rlbench.training.programs import Programs
 
     run_cfg, algo_cfg = compose([*PRESETS[label], *extra, f"seeds={seeds}", NO_EVAL])
     programs = Programs.of(run_cfg, algo_cfg)

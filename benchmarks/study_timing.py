@@ -36,7 +36,7 @@ def main(argv=None):
     p.add_argument("--per-device", default="1,2", help="runs at once per device, each timed")
     p.add_argument("--out", default=None)
     args = p.parse_args(argv)
-    from rlbench.provenance import environment_record
+    from rlbench.storage.provenance import environment_record
 
     rows = []
     for n in [int(x) for x in args.per_device.split(",")]:
@@ -52,7 +52,7 @@ def main(argv=None):
             shutil.rmtree(work, ignore_errors=True)
     record = {**environment_record(sys.argv), "study": args.study, "results": rows}
     if args.out:
-        from rlbench.results import write_json
+        from rlbench.storage.results import write_json
 
         write_json(args.out, record)
     return record

@@ -25,7 +25,7 @@ from rlbench import results  # noqa: E402
 def record(plain_dir: str, swept_dir: str, argv) -> dict:
     """The comparison of the two runs; RunFileError where either is not a finished run, and
     ValueError where they are not the same configuration with and without a sweep."""
-    from rlbench.provenance import environment_record
+    from rlbench.storage.provenance import environment_record
 
     plain, swept = results.read_summary(plain_dir), results.read_summary(swept_dir)
     if "sweep" not in swept or "sweep" in plain:

@@ -1,5 +1,5 @@
 # python -m rlbench.run [algo=ppo|ppo_base|sac] [env=hopper|halfcheetah] [experiment=PRESET] [key=value ...]
-# Defaults and types come from rlbench/config.py's dataclasses (rlbench/cli.py registers them as
+# Defaults and types come from rlbench/config/'s dataclasses (rlbench/config/hydra.py registers them as
 # hydra's schema); the files here hold only what a group option or a preset changes.
 defaults:
   - run_schema

@@ -3,7 +3,7 @@
 import os as _os
 import sys as _sys
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"  # the one version number: pyproject.toml reads it from here
 
 
 def register(name: str, config: type, module: str, **options):
@@ -39,10 +39,57 @@ def _configs_from_a_source_checkout() -> None:
 
 _configs_from_a_source_checkout()
 
-from rlbench import blas_threads as _blas_threads  # noqa: E402  (before jaxlib loads LAPACK)
+# Where modules of earlier releases now live: ``import rlbench.buffer`` (a plugin written
+# against them, docs/extending.md's names) gets the module itself, imported at first use.
+MOVED = {
+    "rlbench.ops": "rlbench.core.ops",
+    "rlbench.normalize": "rlbench.core.normalize",
+    "rlbench.buffer": "rlbench.core.buffer",
+    "rlbench.networks": "rlbench.core.networks",
+    "rlbench.parallel": "rlbench.core.parallel",
+    "rlbench.checks": "rlbench.config.checks",
+    "rlbench.cli": "rlbench.config.hydra",
+    "rlbench.sweep": "rlbench.training.trials",
+    "rlbench.programs": "rlbench.training.programs",
+    "rlbench.driver": "rlbench.training.driver",
+    "rlbench.results": "rlbench.storage.results",
+    "rlbench.checkpoint": "rlbench.storage.checkpoint",
+    "rlbench.provenance": "rlbench.storage.provenance",
+    "rlbench.console": "rlbench.runtime.console",
+    "rlbench.algos.sac_learner": "rlbench.algos.sac.learner",
+}
+
+
+class _Moved:
+    """A meta-path finder that answers an old module name with its new module (the same
+    object under both names)."""
+
+    @staticmethod
+    def find_spec(name, path=None, target=None):
+        if name not in MOVED:
+            return None
+        import importlib
+        import importlib.util
+
+        module = importlib.import_module(MOVED[name])
+        return importlib.util.spec_from_loader(name, _Moved(module))
+
+    def __init__(self, module=None):
+        self._module = module
+
+    def create_module(self, spec):
+        return self._module
+
+    def exec_module(self, module):
+        pass
+
+
+_sys.meta_path.append(_Moved)
+
+from rlbench.runtime import blas_threads as _blas_threads  # noqa: E402  before jaxlib loads LAPACK
 
 _blas_threads.limit()
 
-from rlbench import rendering as _rendering  # noqa: E402  (before anything imports MuJoCo)
+from rlbench.runtime import rendering as _rendering  # noqa: E402  before anything imports MuJoCo
 
 _rendering.choose_default()

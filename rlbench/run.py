@@ -3,7 +3,7 @@
 
 Every command line is composed and checked before anything is created or compiled; a refusal is
 one line naming the field, file or directory. A single run claims its directory and trains every
-seed in one program (``rlbench.driver``); ``-m`` sweeps go through hydra's launchers, each job
+seed in one program (``rlbench.training.driver``); ``-m`` sweeps go through hydra's launchers, each job
 checked up front and a failed job reported without stopping the others.
 """
 
@@ -12,7 +12,9 @@ from __future__ import annotations
 import os
 import sys
 
-from rlbench import cli, launch
+from rlbench.config import hydra as cli
+from rlbench.runtime import entry
+from rlbench.training import launch
 
 _FAILED_JOBS: list[str] = []
 
@@ -79,7 +81,7 @@ def _sweep_job(cfg) -> None:
         run_dir = hc.runtime.output_dir
         if os.path.isdir(run_dir) and not os.listdir(run_dir):
             os.rmdir(run_dir)  # hydra made it for this job, which wrote nothing
-        message = launch.describe(e) or f"{type(e).__name__}: {cli.first_line(e)}"
+        message = entry.describe(e) or f"{type(e).__name__}: {cli.first_line(e)}"
         print(f"rlbench: {label} failed: {message}", file=sys.stderr)
         _FAILED_JOBS.append(f"{label}: {message}")
 
@@ -92,21 +94,18 @@ def hydra_main(argv: list[str]) -> None:
     hydra.main(config_path=cli.CONFIG_PATH, config_name="config", version_base=None)(_sweep_job)()
 
 
+def dispatch(argv: list[str]) -> None:
+    if any(a.split("=")[0] in cli.HYDRA_FLAGS for a in argv):
+        return hydra_main(argv)
+    if "-m" in argv or "--multirun" in argv:
+        return sweep(argv)
+    return single(argv)
+
+
 def main(argv: list[str] | None = None) -> None:
     argv = list(sys.argv[1:] if argv is None else argv)
-    try:
-        if any(a.split("=")[0] in cli.HYDRA_FLAGS for a in argv):
-            return hydra_main(argv)
-        if "-m" in argv or "--multirun" in argv:
-            return sweep(argv)
-        return single(argv)
-    except KeyboardInterrupt:
-        cli.fail("interrupted; files already written and the last checkpoint are intact", 130)
-    except Exception as e:
-        message = launch.describe(e)
-        if message is None:
-            raise
-        cli.fail(message, 1 if isinstance(e, OSError) else 2)
+    done = "interrupted; files already written and the last checkpoint are intact"
+    entry.run(dispatch, argv, interrupted=done)
 
 
 if __name__ == "__main__":

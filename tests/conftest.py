@@ -25,6 +25,12 @@ if _OWNS_CACHE:
     os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "0.5")
 
 
+# the studies' cost table (rlbench.studies.costs) in the session's own folder, not the user's
+os.environ.setdefault(
+    "RLBENCH_COST_TABLE", os.path.join(os.environ["JAX_COMPILATION_CACHE_DIR"], "costs.json")
+)
+
+
 def pytest_unconfigure(config):
     if _OWNS_CACHE:
         shutil.rmtree(os.environ["JAX_COMPILATION_CACHE_DIR"], ignore_errors=True)
@@ -36,7 +42,7 @@ _RENDERS: dict = {}
 def render_probe() -> dict:
     """What ``rlbench.rendering.probe`` finds on this machine, asked once per test process."""
     if not _RENDERS:
-        from rlbench import rendering
+        from rlbench.runtime import rendering
 
         _RENDERS.update(rendering.probe())
     return _RENDERS

@@ -8,10 +8,12 @@ import sys
 import jax
 import numpy as np
 
-from rlbench import results
-from rlbench.config import ConfigError, EnvConfig, PPOConfig, RunConfig, SACConfig
-from rlbench.launch import run_one
-from rlbench.parallel import SeedSharding
+from rlbench.algos.ppo import PPOConfig
+from rlbench.algos.sac import SACConfig
+from rlbench.config import ConfigError, EnvConfig, RunConfig
+from rlbench.core.parallel import SeedSharding
+from rlbench.storage import results
+from rlbench.training.launch import run_one
 
 CFGS = {
     "ppo": PPOConfig(

@@ -9,11 +9,13 @@ import numpy as np
 import pytest
 
 from rlbench import training
-from rlbench.algos import ppo, sac, sac_learner
-from rlbench.config import PPOConfig, SACConfig
+from rlbench.algos import ppo, sac
+from rlbench.algos.ppo import PPOConfig
+from rlbench.algos.sac import SACConfig
+from rlbench.algos.sac import learner as sac_learner
+from rlbench.core.parallel import over_seeds, seed_keys
 from rlbench.envs import TrainEnv
 from rlbench.envs.probe import PointMass
-from rlbench.parallel import over_seeds, seed_keys
 
 # one worker trains each case once for all the tests that read it (pytest -n 2 --dist loadgroup)
 pytestmark = pytest.mark.xdist_group("algos")
@@ -243,8 +245,8 @@ def test_sac_temperature_steps_at_its_own_learning_rate(alpha_lr):
 def test_sac_update_is_its_three_steps_and_the_target_update():
     """gradient_update is exactly critic_step, actor_step and temperature_step in turn on one
     minibatch, then the Polyak target update: the pieces the profiler times are the update."""
-    from rlbench import ops
-    from rlbench.buffer import sample
+    from rlbench.core import ops
+    from rlbench.core.buffer import sample
 
     state = sac.init(SAC_CFG, ENV, jax.random.PRNGKey(7))
     warm, _ = jax.jit(partial(sac.update, SAC_CFG, ENV))(state, 0)
@@ -269,8 +271,10 @@ def test_memory_estimates_count_the_state_as_eval_shape_sees_it(monkeypatch, tmp
     """A seed's bytes are its state's (the replay buffer dominates SAC's: 1M transitions of
     2 obs + action + reward + done as float32) plus working arrays; a run that would not fit
     is refused before anything is allocated, naming how many seeds would."""
-    from rlbench import driver, envs, parallel
+    from rlbench import envs
     from rlbench.config import ConfigError, EnvConfig, RunConfig
+    from rlbench.core import parallel
+    from rlbench.training import programs
 
     probe = TrainEnv(PointMass(), 50)
     study = SACConfig()  # buffer 1M, batch 256, 256-256 networks
@@ -284,8 +288,8 @@ def test_memory_estimates_count_the_state_as_eval_shape_sees_it(monkeypatch, tmp
     monkeypatch.setattr(parallel, "device_memory_bytes", lambda: 2**30)
     run_cfg = RunConfig(algo="sac", seeds=64, env=EnvConfig(name="pointmass", episode_length=50))
     with pytest.raises(ConfigError, match=r"seeds=64 needs about .* at most \d+ seeds per device"):
-        driver.check_memory(run_cfg, sac, study, probe, 1)
-    driver.check_memory(dataclasses.replace(run_cfg, seeds=2), sac, study, probe, 1)
+        programs.check_memory(run_cfg, sac, study, probe, 1)
+    programs.check_memory(dataclasses.replace(run_cfg, seeds=2), sac, study, probe, 1)
 
 
 def test_reward_normalisation_against_a_numpy_loop():
@@ -310,7 +314,7 @@ def test_reward_normalisation_against_a_numpy_loop():
         want.append(np.clip(rewards[t] / np.sqrt(var + 1e-8), -10, 10))
         ret[dones[t]] = 0.0
 
-    from rlbench.normalize import init_stats
+    from rlbench.core.normalize import init_stats
 
     stats, disc, got = init_stats(1), jnp.zeros(E), []
     for t in range(T):
@@ -415,7 +419,7 @@ def test_sac_normalize_obs_standardises_what_it_acts_on_and_learns_from():
     Off, the state and the policy file are as they always were (no statistics)."""
     from dataclasses import replace
 
-    from rlbench.normalize import apply_stats
+    from rlbench.core.normalize import apply_stats
 
     cfg = replace(SAC_CFG, normalize_obs=True)
     state = sac.init(cfg, ENV, jax.random.PRNGKey(3))

@@ -112,7 +112,8 @@ def test_every_plan_composes(plan):
     """Each plan's runs and studies are valid command lines of rlbench.run and rlbench.study."""
     sys.path.insert(0, ROOT)
     from benchmarks.gpu.drive import read_plan
-    from rlbench import cli, study
+    from rlbench.config import hydra as cli
+    from rlbench.studies import plan as study
 
     for step in read_plan(os.path.join(ROOT, "benchmarks", "plans", f"{plan}.toml"))["step"]:
         if step["kind"] == "run":

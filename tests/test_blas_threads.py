@@ -11,9 +11,9 @@ import sys
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-MODULE = os.path.join(ROOT, "rlbench", "blas_threads.py")
+MODULE = os.path.join(ROOT, "rlbench", "runtime", "blas_threads.py")
 
-# load rlbench/blas_threads.py without importing rlbench (whose import applies the limit)
+# load rlbench/runtime/blas_threads.py without importing rlbench (whose import applies the limit)
 _LOAD = (
     "import importlib.util, json, os\n"
     f"spec = importlib.util.spec_from_file_location('bt', {MODULE!r})\n"

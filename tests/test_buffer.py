@@ -2,7 +2,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from rlbench.buffer import init_buffer, insert, sample
+from rlbench.core.buffer import init_buffer, insert, sample
 
 
 def _row(value, num_envs=2):
@@ -81,7 +81,7 @@ def test_n_step_transitions_match_a_loop_through_episode_ends_and_the_wraparound
     times so that it has wrapped) equals a plain loop over the rows in the order they were
     written: rewards summed with gamma**k until n steps or the step where the episode ended
     (terminated or truncated), next_obs and terminated of that step, discount gamma**steps."""
-    from rlbench.buffer import n_step_batch, n_step_indices, unpack
+    from rlbench.core.buffer import n_step_batch, n_step_indices, unpack
 
     rng = np.random.default_rng(0)
     rows, envs, n, gamma, written = 7, 4, 3, 0.9, 11
@@ -118,7 +118,7 @@ def test_n_step_transitions_match_a_loop_through_episode_ends_and_the_wraparound
 
 def test_one_step_n_step_batch_is_the_plain_transition():
     """n = 1: the reward as stored, the row's own next_obs and terminated, discount gamma."""
-    from rlbench.buffer import n_step_batch
+    from rlbench.core.buffer import n_step_batch
 
     seq = {
         "obs": jnp.ones((5, 1, 2)),

@@ -6,9 +6,12 @@ import os
 
 import pytest
 
-from rlbench import cli
 from rlbench import config as C
-from rlbench.config import ALGORITHMS, PPOConfig, RunConfig, SACConfig, build_configs, config_dict
+from rlbench.algos.ppo import PPOConfig
+from rlbench.algos.sac import SACConfig
+from rlbench.config import RunConfig, build_configs, config_dict
+from rlbench.config import help as config_help
+from rlbench.config import hydra as cli
 
 
 def configs(overrides):
@@ -126,8 +129,8 @@ def test_config_yaml_round_trips():
 
 
 def test_the_table_of_algorithms_is_what_the_command_line_offers():
-    assert set(ALGORITHMS) == {"ppo", "ppo_base", "sac"}
-    for name, spec in ALGORITHMS.items():
+    assert set(C.algorithms()) == {"ppo", "ppo_base", "sac"}
+    for name, spec in C.algorithms().items():
         mod = spec.load()
         for export in ("init", "update", "policy_of", "act_policy", "memory_bytes"):
             assert callable(getattr(mod, export)), (name, export)
@@ -194,13 +197,13 @@ def test_bad_values_name_their_field(overrides, field):
 
 
 def test_help_is_generated_from_the_fields_and_their_help():
-    text = cli.help_text()
+    text = config_help.help_text()
     assert "algo.gae_lambda=0.95" in text and "GAE lambda" in text
     assert "algo.target_entropy=null" in text and "minus the action dimension" in text
     assert "seeds=5" in text and "deterministic=false" in text
     # every field of every record has its help line (rlbench.config.option)
-    for cls in (C.RunConfig, C.EnvConfig, C.PPOConfig, C.SACConfig):
-        missing = [k for k, v in cli.field_help(cls).items() if not v]
+    for cls in (C.RunConfig, C.EnvConfig, PPOConfig, SACConfig):
+        missing = [k for k, v in config_help.field_help(cls).items() if not v]
         assert not missing, (cls.__name__, missing)
 
 
@@ -209,7 +212,7 @@ def test_help_names_every_preset_file():
     listed <name>_<env> pattern with one of the environments."""
     from rlbench.envs import ENV_NAMES
 
-    line = next(x for x in cli.help_text().splitlines() if x.startswith("  experiment"))
+    line = next(x for x in config_help.help_text().splitlines() if x.startswith("  experiment"))
     listed = line.split(None, 1)[1].split(" | ")
     folder = os.path.join(os.path.dirname(os.path.dirname(__file__)), "configs", "experiment")
     for f in os.listdir(folder):

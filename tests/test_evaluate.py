@@ -7,10 +7,14 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from rlbench import envs, evaluate, results
+from rlbench import envs, evaluate
 from rlbench.algos import ppo
-from rlbench.config import EnvConfig, PPOConfig, RunConfig, config_dict
-from rlbench.parallel import over_seeds, seed_keys
+from rlbench.algos.ppo import PPOConfig
+from rlbench.config import EnvConfig, RunConfig, config_dict
+from rlbench.core.parallel import over_seeds, seed_keys
+from rlbench.evaluation import gymnasium
+from rlbench.evaluation.loading import load_run
+from rlbench.storage import results
 
 # one worker builds the run and its Gymnasium comparison once for all tests (pytest -n 2 --dist loadgroup)
 pytestmark = pytest.mark.xdist_group("evaluate")
@@ -47,7 +51,7 @@ def hopper_run(tmp_path_factory):
 
 def test_policy_file_round_trips(hopper_run):
     run_dir, _, policy = hopper_run
-    loaded = evaluate.load_run(run_dir).policy
+    loaded = load_run(run_dir).policy
     for a, b in zip(jax.tree.leaves(policy), jax.tree.leaves(loaded), strict=True):
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
 
@@ -109,9 +113,9 @@ def test_no_gymnasium_counterpart_is_refused_before_work(tmp_path):
 def test_seeds_played_in_worker_processes_score_the_same(hopper_run):
     """--workers: the seeds in spawned processes give exactly the one-process returns, and the
     check writes the episodes the videos and gait labels reuse."""
-    run = evaluate.load_run(hopper_run[0])
-    one, lengths, first = evaluate.gymnasium_returns(run, 2, 7, workers=1)
-    two, lengths2, first2 = evaluate.gymnasium_returns(run, 2, 7, workers=2)
+    run = load_run(hopper_run[0])
+    one, lengths, first = gymnasium.gymnasium_returns(run, 2, 7, workers=1)
+    two, lengths2, first2 = gymnasium.gymnasium_returns(run, 2, 7, workers=2)
     np.testing.assert_array_equal(one, two)
     np.testing.assert_array_equal(lengths, lengths2)
     np.testing.assert_array_equal(first["qpos"], first2["qpos"])

@@ -9,6 +9,7 @@ import sys
 import pytest
 
 from rlbench.config import ALGORITHMS, ConfigError, register
+from rlbench.config import help as config_help
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -67,12 +68,12 @@ def test_a_registered_algorithm_has_its_help_section_and_schema():
     its options titled from its record's docstring, and to the command-line schemas."""
     import importlib
 
-    from rlbench import cli
+    from rlbench.config import hydra as cli
 
     sys.path.insert(0, os.path.join(ROOT, "examples"))
     try:
         importlib.import_module("rlbench_td3")
-        text = cli.help_text()
+        text = config_help.help_text()
         assert "ppo | ppo_base | sac | td3" in text
         assert "TD3 with target policy smoothing and delayed actor updates (algo=td3):" in text
         assert "algo.policy_delay=2" in text
@@ -120,10 +121,19 @@ def test_a_plugin_that_does_not_import_is_refused_in_one_line(tmp_path):
     assert out.returncode != 0 and "RLBENCH_ALGORITHMS" in last and "no_such_package" in last
 
 
+def _printed(code: str, cwd) -> list[str]:
+    """The lines ``code`` prints in a process that has TD3 registered (MJX's notice left out)."""
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=cwd, env=_env(), capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    return [ln for ln in out.stdout.strip().splitlines() if "warp" not in ln]
+
+
 def test_a_registered_algorithm_sweeps_the_fields_it_declares(tmp_path):
     """TD3's record declares SWEEPABLE: its fields sweep beside the seeds, others are refused."""
     code = (
-        "from rlbench import cli\n"
+        "from rlbench.config import hydra as cli\n"
         "r = cli.build(['algo=td3', 'env=pointmass', 'seeds=3', 'sweep.algo.tau=[0.01,0.02]'])[0]\n"
         "print(r.trials)\n"
         "try:\n"
@@ -131,11 +141,7 @@ def test_a_registered_algorithm_sweeps_the_fields_it_declares(tmp_path):
         "except cli.CommandLineError as e:\n"
         "    print(e)\n"
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code], cwd=tmp_path, env=_env(), capture_output=True, text=True
-    )
-    assert out.returncode == 0, out.stderr[-2000:]
-    lines = [ln for ln in out.stdout.strip().splitlines() if "warp" not in ln]  # MJX's notice
+    lines = _printed(code, tmp_path)
     assert lines[0] == "6"
     assert lines[1].startswith("sweep.algo.policy_delay: policy_delay shapes the program")
     assert "sweepable for algo=td3: ['learning_rate', 'gamma', 'tau'" in lines[1]
@@ -147,7 +153,7 @@ def test_the_quick_preset_gives_an_outside_algorithm_the_sizes_it_registered(tmp
     still overrides, and an algorithm registered without them is refused in one line instead of
     training a full-size run."""
     code = (
-        "from rlbench import cli, config\n"
+        "from rlbench import config\nfrom rlbench.config import hydra as cli\n"
         "r, a, _ = cli.build(['algo=td3', 'env=hopper', 'experiment=quick'])\n"
         "print(a.total_steps, a.num_envs, list(a.actor_hidden), r.seeds)\n"
         "a = cli.build(['algo=td3', 'experiment=quick', 'total_steps=8000'])[1]\n"
@@ -159,10 +165,20 @@ def test_the_quick_preset_gives_an_outside_algorithm_the_sizes_it_registered(tmp
         "except cli.CommandLineError as e:\n"
         "    print(e)\n"
     )
-    out = subprocess.run(
-        [sys.executable, "-c", code], cwd=tmp_path, env=_env(), capture_output=True, text=True
-    )
-    assert out.returncode == 0, out.stderr[-2000:]
-    lines = [ln for ln in out.stdout.strip().splitlines() if "warp" not in ln]
+    lines = _printed(code, tmp_path)
     assert lines[0] == "4000 4 [64, 64] 2" and lines[1] == "8000"
     assert lines[2].startswith("experiment=quick has no sizes for algo=td3_plain")
+
+
+def test_the_names_of_earlier_releases_import_the_modules_that_moved():
+    """A plugin written against rlbench's earlier top-level modules (``rlbench.buffer``,
+    ``rlbench.checks``, ...) imports the same module objects from their new folders."""
+    import importlib
+
+    import rlbench
+
+    for old, new in rlbench.MOVED.items():
+        assert importlib.import_module(old) is importlib.import_module(new), old
+    from rlbench.config import require
+
+    assert importlib.import_module("rlbench.checks").require is require

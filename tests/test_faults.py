@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from rlbench import checkpoint, results
+from rlbench.storage import checkpoint, results
 from tests.test_run import PPO as RUN_PPO
 
 pytestmark = pytest.mark.xdist_group("faults")
@@ -253,7 +253,7 @@ def test_a_late_callback_onto_a_closed_loop_is_dropped_and_other_errors_are_not(
     import asyncio
     import ctypes
 
-    from rlbench import console
+    from rlbench.runtime import noise as console
 
     loop = asyncio.new_event_loop()
     loop.close()
@@ -287,7 +287,7 @@ def test_a_late_callback_onto_a_closed_loop_is_dropped_and_other_errors_are_not(
 
 LATE_CALLBACKS = """
 import asyncio, concurrent.futures, sys, threading
-from rlbench import console
+from rlbench.runtime import noise as console
 loop = asyncio.new_event_loop()
 loop.close()
 console.drop_closed_loop_callbacks()

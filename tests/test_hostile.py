@@ -8,8 +8,9 @@ import time
 
 import pytest
 
-from rlbench import results
-from rlbench.config import EnvConfig, PPOConfig, RunConfig, config_dict
+from rlbench.algos.ppo import PPOConfig
+from rlbench.config import EnvConfig, RunConfig, config_dict
+from rlbench.storage import results
 
 pytestmark = pytest.mark.xdist_group("hostile")
 

@@ -8,9 +8,9 @@ import subprocess
 import sys
 import time
 
-from rlbench import jobs, mps, study
 from rlbench.analysis import timeline
-from rlbench.study_plan import Plan
+from rlbench.studies import jobs, mps, steps
+from rlbench.studies.plan import Plan
 
 PY = sys.executable
 
@@ -119,9 +119,10 @@ def test_a_second_signal_aborts_a_study_like_process_at_once(tmp_path):
     """stop_on_signals: the first SIGTERM stops the jobs, a second exits 130 at once."""
     script = f"""
 import sys
-from rlbench import jobs
+from rlbench.runtime import processes
+from rlbench.studies import jobs
 s = jobs.Scheduler({{"device": [{{}}]}})
-jobs.stop_on_signals(s, 60.0, lambda t: print(t, file=sys.stderr, flush=True), "resume=X")
+processes.stop_on_signals(s, 60.0, lambda t: print(t, file=sys.stderr, flush=True), "resume=X")
 s.run([jobs.Job("stuck", [sys.executable, "-c", {HANGS!r}])])
 """
     p = subprocess.Popen([PY, "-c", script], stderr=subprocess.PIPE, text=True)
@@ -141,21 +142,21 @@ def test_pools_on_a_cpu_and_on_a_gpu_with_and_without_mps(monkeypatch):
     monkeypatch.delenv("XLA_PYTHON_CLIENT_MEM_FRACTION", raising=False)
     runs = {f"r{i}": [] for i in range(6)}
     plan = Plan("p", 2, 2, None, True, runs)
-    slots, where = study.pools(plan, None, [])
+    slots, where = steps.pools(plan, None, [])
     assert len(slots["device"]) == 1 and where == "1 at a time on the CPU"
     assert all(s == {"JAX_PLATFORMS": "cpu"} for s in slots["host"])
     gpu = [{"index": 3, "name": "NVIDIA H100", "memory_mib": "81559"}]
-    slots, where = study.pools(plan, {"CUDA_MPS_PIPE_DIRECTORY": "/p"}, gpu)
+    slots, where = steps.pools(plan, {"CUDA_MPS_PIPE_DIRECTORY": "/p"}, gpu)
     assert len(slots["device"]) == 6 and "under CUDA MPS" in where
     assert slots["device"][0] == {
         "CUDA_MPS_PIPE_DIRECTORY": "/p",
         "XLA_PYTHON_CLIENT_MEM_FRACTION": "0.150",
         "CUDA_VISIBLE_DEVICES": "3",
     }
-    slots, where = study.pools(plan, None, gpu)  # time-sliced processes lose: one at a time
+    slots, where = steps.pools(plan, None, gpu)  # time-sliced processes lose: one at a time
     assert slots["device"] == [{"CUDA_VISIBLE_DEVICES": "3"}] and "no MPS" in where
     two = [gpu[0], {**gpu[0], "index": 4}]
-    slots, _ = study.pools(Plan("p", 2, 2, None, True, runs, per_device=2), {}, two)
+    slots, _ = steps.pools(Plan("p", 2, 2, None, True, runs, per_device=2), {}, two)
     assert sorted(s["CUDA_VISIBLE_DEVICES"] for s in slots["device"]) == ["3", "3", "4", "4"]
 
 

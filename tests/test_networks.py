@@ -4,7 +4,7 @@ import jax
 import numpy as np
 import pytest
 
-from rlbench.networks import MLP, TwinQ, orthogonal
+from rlbench.core.networks import MLP, TwinQ, orthogonal
 
 
 @pytest.mark.parametrize("shape", [(17, 256), (256, 256), (64, 6), (3, 40)])
@@ -97,8 +97,8 @@ def test_vmapped_init_runs_each_qr_on_one_matrix():
 
 
 def test_the_sac_option_puts_layer_norm_in_both_critics_and_not_the_actor():
-    from rlbench.algos import sac_learner
-    from rlbench.config import SACConfig
+    from rlbench.algos.sac import SACConfig
+    from rlbench.algos.sac import learner as sac_learner
 
     obs, act = np.zeros((3, 5)), np.zeros((3, 2))
     cfg = SACConfig(critic_layer_norm=True, critic_hidden=(16,), actor_hidden=(16,))

@@ -6,8 +6,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from rlbench import ops
-from rlbench.algos.sac_learner import alpha_loss, policy_distribution
+from rlbench.algos.sac.learner import alpha_loss, policy_distribution
+from rlbench.core import ops
 
 
 def numpy_gae(r, v, nv, term, trunc, gamma, lam):
@@ -166,8 +166,7 @@ def test_temperature_moves_toward_target_entropy():
 def test_study_reward_shaping():
     from types import SimpleNamespace
 
-    from rlbench.algos.sac import shaped_reward
-    from rlbench.config import SACConfig
+    from rlbench.algos.sac import SACConfig, shaped_reward
 
     nxt = SimpleNamespace(
         reward=jnp.array([1.0, 1.0]), final_obs=jnp.array([[0.3, 0.0], [-0.1, 0.0]])

@@ -34,7 +34,7 @@ def test_video_of_a_few_frames_on_cpu(tmp_path, renders):
     import mediapy
 
     from rlbench import envs
-    from rlbench.video import label, mosaic, render_frames, write_video
+    from rlbench.reporting.video import label, mosaic, render_frames, write_video
 
     env = envs.make("hopper")
     m = env.mj_model
@@ -60,8 +60,8 @@ def test_without_ffmpeg_videos_are_vp9_through_opencv(tmp_path, monkeypatch):
 
     import mediapy
 
-    from rlbench import rendering
-    from rlbench.video import write_video
+    from rlbench.reporting.video import write_video
+    from rlbench.runtime import rendering
 
     real = rendering.encoder()
     monkeypatch.setattr(shutil, "which", lambda name: None)
@@ -94,7 +94,7 @@ def _cost_run(steps: int, seconds: float) -> dict:
 
 
 def test_cost_compares_only_trials_as_long_as_the_studys():
-    from rlbench.report import cost
+    from rlbench.reporting.tables import cost
 
     # 488 PPO iterations of 2048 steps = 999,424 steps: the study's trial; 3600 s over 5 seeds is
     # 720 s a trial against the study's 30 min = 2.5x
@@ -105,7 +105,7 @@ def test_cost_compares_only_trials_as_long_as_the_studys():
 
 
 def test_frame_stride_plays_in_real_time():
-    from rlbench.video import frame_stride
+    from rlbench.reporting.video import frame_stride
 
     assert frame_stride(0.008, 30) == 5  # Hopper: 125 steps/s -> every 5th, 25 fps
     assert frame_stride(0.05, 30) == 1  # HalfCheetah: 20 steps/s, every step
@@ -120,7 +120,7 @@ def test_frame_stride_plays_in_real_time():
 def test_sac_against_each_ppo_run_of_its_environment_by_name():
     """Two PPO runs on one environment each get their comparison, named by run directory (the
     report once kept only the last of them); a PPO run on another environment gets none."""
-    from rlbench.report import sac_vs_ppo
+    from rlbench.reporting.tables import sac_vs_ppo
 
     def fake(d, algo, env, finals):
         return {"dir": d, "summary": {"algo": algo, "env": env}, "final": np.asarray(finals)}
@@ -140,8 +140,8 @@ def test_sac_against_each_ppo_run_of_its_environment_by_name():
 def test_final_returns_without_an_evaluation_are_named_as_training_means():
     """A run stopped before its first evaluation reports its last training-episode mean as the
     final return, and the report's caption names it; runs that evaluated are not named."""
-    from rlbench.report import no_eval_note
-    from rlbench.results import final_returns
+    from rlbench.reporting.tables import no_eval_note
+    from rlbench.storage.results import final_returns
 
     nan = np.nan
     evaluated = {
@@ -169,7 +169,7 @@ def test_final_returns_without_an_evaluation_are_named_as_training_means():
 
 BLOCKED = """
 import sys, threading
-from rlbench.console import interruptible
+from rlbench.runtime.processes import interruptible
 print("working", file=sys.stderr, flush=True)
 interruptible(threading.Event().wait)  # blocked inside a C call until the end of time
 """

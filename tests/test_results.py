@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from rlbench import results
+from rlbench.storage import results
 
 
 def test_diverged_seed_is_masked_from_its_step_on(tmp_path):
@@ -76,7 +76,7 @@ def test_damaged_metrics_are_refused_naming_the_file(tmp_path, content):
 
 
 def test_git_revision_prefers_the_environment(monkeypatch):
-    from rlbench.provenance import git_revision as _git_revision
+    from rlbench.storage.provenance import git_revision as _git_revision
 
     _git_revision.cache_clear()
     monkeypatch.setenv("RLBENCH_GIT_REVISION", "abc1234")

@@ -8,10 +8,16 @@ import jax
 import numpy as np
 import pytest
 
-from rlbench import cli, envs, results, robustness
+from rlbench import envs
+from rlbench import robustness as robustness_cli
 from rlbench.config import algorithms, config_dict
-from rlbench.evaluate import load_run, mjx_returns
-from rlbench.parallel import over_seeds, seed_keys
+from rlbench.config import hydra as cli
+from rlbench.core.parallel import over_seeds, seed_keys
+from rlbench.evaluation import robustness
+from rlbench.evaluation.loading import load_run
+from rlbench.evaluation.rollouts import mjx_returns
+from rlbench.reporting import robustness as robustness_pages
+from rlbench.storage import results
 
 pytestmark = pytest.mark.xdist_group("robustness")
 
@@ -37,9 +43,9 @@ def evaluated(tmp_path_factory):
     root = tmp_path_factory.mktemp("robust")
     d = policy_run(root)
     out = str(root / "out")
-    records = robustness.evaluate_runs(
-        [d], out, episodes=2, scales=(0.5, 1.0), noise=(0.0, 0.1), say=lambda _: None
-    )
+    quiet = lambda _: None
+    records = robustness.evaluate_runs([d], 2, scales=(0.5, 1.0), noise=(0.0, 0.1), say=quiet)
+    robustness_pages.write(out, records, quiet)
     return d, out, records[0]
 
 
@@ -101,6 +107,9 @@ def test_bad_input_is_refused_in_one_line(tmp_path, capsys):
         (["--noise", "-1", probe], "--noise"),
         (["--episodes", "0", probe], "--episodes"),
     ):
+        capsys.readouterr()
         with pytest.raises(SystemExit) as e:
-            robustness.main(argv)
-        assert named in str(e.value) and "\n" not in str(e.value), argv
+            robustness_cli.main(argv)
+        # an argument's refusal is the exit's message; a run's, the entry point's one line
+        said = e.value.code if isinstance(e.value.code, str) else capsys.readouterr().err.strip()
+        assert e.value.code != 0 and named in said and "\n" not in said, (argv, said)

@@ -12,7 +12,7 @@ import jax
 import numpy as np
 import pytest
 
-from rlbench import checkpoint, results
+from rlbench.storage import checkpoint, results
 
 # one worker runs the full run once for all its tests (pytest -n 2 --dist loadgroup)
 pytestmark = pytest.mark.xdist_group("run")
@@ -77,7 +77,7 @@ def test_a_run_leaves_every_output(full_run):
 def test_the_policy_reads_the_same_from_the_checkpoint(full_run, tmp_path):
     """Without policy.msgpack, evaluation reads the policy from the newest checkpoint, into a
     state known only by its shapes (jax.eval_shape: nothing is compiled or run to read it)."""
-    from rlbench.evaluate import load_run
+    from rlbench.evaluation.loading import load_run
 
     d, _ = full_run
     only_ckpt = tmp_path / "only_checkpoint"
@@ -149,7 +149,7 @@ def test_automatic_chunks_are_equal_where_a_divisor_fits(iterations, expected):
     """chunk_iterations=0 splits a run into equal chunks (one compiled program) when a divisor
     gives 20 to 80 of them: 1M PPO steps (488 iterations) in 61 chunks of 8, not 19 of 25 and a
     second program for the last 13. A prime count keeps 20 chunks, the last one shorter."""
-    from rlbench.driver import auto_chunk
+    from rlbench.training.driver import auto_chunk
 
     n = auto_chunk(iterations)
     assert n == expected

@@ -13,7 +13,8 @@ import time
 import numpy as np
 import pytest
 
-from rlbench import report, results
+from rlbench.analysis.format import ret
+from rlbench.storage import results
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -71,7 +72,7 @@ def check_quick_study(root, films: bool = True) -> None:
         g = results.read_json(os.path.join(run, "gymnasium_eval.json"))
         assert np.asarray(g["gymnasium_returns"]).shape == (2, 2)
         np.testing.assert_allclose(np.asarray(g["mjx_returns"])[:, 0], final)  # the same policies
-        assert f"| {label} | {report.ret(g['mjx_mean'])} ± {report.ret(g['mjx_std'])} |" in text
+        assert f"| {label} | {ret(g['mjx_mean'])} ± {ret(g['mjx_std'])} |" in text
         mosaic = os.path.join(run, "videos", "mosaic.mp4")
         assert os.path.getsize(mosaic) > 1000 if films else not os.path.exists(mosaic)
     assert "SAC (sac_halfcheetah) > PPO (GAE) (ppo_halfcheetah)" in text
@@ -174,8 +175,8 @@ def test_a_study_that_cannot_render_finishes_and_a_stuck_video_stops_it(tmp_path
 def test_a_study_evaluates_robustness_where_its_file_or_command_line_asks(tmp_path):
     """robustness: true (paper, tuned, suite; or robustness=true) adds one robustness job per
     run of a MuJoCo body, after its training; the quick study leaves it out."""
-    from rlbench import study as study_mod
-    from rlbench import study_plan
+    from rlbench.studies import plan as study_plan
+    from rlbench.studies import steps as study_mod
 
     def jobs(own):
         plan = study_plan.make_plan(own, [])

@@ -7,11 +7,16 @@ import jax
 import numpy as np
 import pytest
 
-from rlbench import cli, driver, envs, report, results, sweep
+from rlbench import envs
 from rlbench.config import algorithms
-from rlbench.console import Console
-from rlbench.evaluate import load_run
-from rlbench.parallel import over_seeds
+from rlbench.config import hydra as cli
+from rlbench.core.parallel import over_seeds
+from rlbench.evaluation.loading import load_run
+from rlbench.reporting import report
+from rlbench.runtime.console import Console
+from rlbench.storage import results
+from rlbench.training import driver
+from rlbench.training import trials as sweep
 
 pytestmark = pytest.mark.xdist_group("sweep")
 
@@ -120,7 +125,7 @@ def test_a_swept_run_records_what_each_trial_is_and_reports_per_value(runs, tmp_
     assert "learning_rate:" in open(os.path.join(swept, "config.yaml")).read()
     views = report.load([swept])
     assert [v["values"]["algo.learning_rate"] for v in views] == RATES
-    path = report.write_report([swept], str(tmp_path / "rep"), with_gaits=False)
+    path = report.write_report([swept], str(tmp_path / "rep"))
     text = open(path).read()
     assert "sensitivity_sac_swept.png" in text and "sac_swept[learning_rate=0.0003]" in text
     assert os.path.exists(tmp_path / "rep" / "sensitivity_sac_swept.png")

@@ -12,9 +12,9 @@ A plan (TOML) names ``budget_s`` (the whole call; DEADLINE in the environment wi
 - ``kind = "script"``: any command line ``cmd`` (a benchmark script), with ``{out}`` replaced by
   the results folder.
 
-``at_once`` (default 1) steps run side by side as child processes (``rlbench.jobs``, the
+``at_once`` (default 1) steps run side by side as child processes (``rlbench.studies.jobs``, the
 study's own scheduler), in plan order as slots free up, each on an equal share of the device's
-memory (XLA_PYTHON_CLIENT_MEM_FRACTION, 0.9 / at_once), on a GPU under CUDA MPS (``rlbench.mps``):
+memory (XLA_PYTHON_CLIENT_MEM_FRACTION, 0.9 / at_once), on a GPU under CUDA MPS (``rlbench.studies.mps``):
 small-batch runs leave a GPU mostly idle, so several share it for little loss each (their
 wall-clocks are then contended, and the record says so). Each step gets at most its ``budget_s``
 and never runs into the last ``reserve_s`` (default 100) of the call: then it gets SIGTERM, so a
@@ -114,9 +114,9 @@ def pack(work: str, archive: str) -> None:
 
 
 def jobs_of(plan: dict, work: str, out: str, deadline: float, reserve: float) -> list:
-    """Each step as a job (``rlbench.jobs``): done when ``complete``, SIGTERMed at its budget or
+    """Each step as a job (``rlbench.studies.jobs``): done when ``complete``, SIGTERMed at its budget or
     ``reserve`` seconds before the call's deadline, not started with 30 s or less left."""
-    from rlbench.jobs import Job
+    from rlbench.studies.jobs import Job
 
     made = []
     for step in plan["step"]:
@@ -244,7 +244,7 @@ def main(argv=None):
             row["budget_s"] = job.timeout
         row["status"] = STATUS.get(o.status) or o.reason or "stopped or failed"
         steps.append(row)
-    from rlbench.provenance import environment_record
+    from rlbench.storage.provenance import environment_record
 
     record = {**environment_record(sys.argv), "plan": args.plan, "steps": steps}
     with open(os.path.join(out, f"drive_{name}.json"), "w") as f:
@@ -260,7 +260,7 @@ def run_jobs(todo: list, at_once: int, say) -> dict:
     between them), elsewhere as plain processes."""
     import contextlib
 
-    from rlbench import jobs, mps
+    from rlbench.studies import jobs, mps
 
     gpus = mps.gpus()
     share = mps.shared(say) if gpus and at_once > 1 else contextlib.nullcontext(None)

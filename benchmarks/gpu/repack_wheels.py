@@ -7,7 +7,7 @@ Run from the repository root after `bash ../shared/gpu-wheelhouse.sh ...` (the l
 It removes the wheels nothing on the GPU host imports: mujoco_studio (the viewer, 8.7 MB), arch,
 rliable, websockets and flask_cors (nothing rlbench, brax's trainers or MJX import; 1.7 MB), and
 imageio-ffmpeg (19 MB) with IPython and what it needs (mediapy imports IPython): there videos
-are encoded with the OpenCV the GPU image has (VP9, ``rlbench.rendering.encoder``), and mediapy
+are encoded with the OpenCV the GPU image has (VP9, ``rlbench.runtime.rendering.encoder``), and mediapy
 is never imported. It keeps pyopengl (MuJoCo's EGL renderer). It rewrites mujoco_mjx without
 mujoco/mjx/test_data/ (6.5 MB of MJX's own test models, never read) and tfp_nightly without
 substrates/numpy/ and without python/ but for python/internal/, python/__init__.py and

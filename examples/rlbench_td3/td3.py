@@ -17,12 +17,12 @@ import optax
 from flax import struct
 
 from rlbench import training
-from rlbench.buffer import ReplayBuffer, init_buffer, insert, sample
-from rlbench.checks import require
 from rlbench.config import OffPolicySchedule, option
+from rlbench.config.checks import require
+from rlbench.core.buffer import ReplayBuffer, init_buffer, insert, sample
+from rlbench.core.networks import MLP, TwinQ
+from rlbench.core.ops import soft_update
 from rlbench.envs import TimeStep, TrainEnv
-from rlbench.networks import MLP, TwinQ
-from rlbench.ops import soft_update
 
 
 @dataclass(frozen=True)

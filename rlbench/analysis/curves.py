@@ -9,7 +9,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from rlbench import results
+from rlbench.storage import results
 
 
 def name(run: dict) -> str:

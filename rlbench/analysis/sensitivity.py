@@ -1,8 +1,8 @@
-"""Swept runs in a report (``rlbench.sweep``): each combination of swept values as a run of its
+"""Swept runs in a report (``rlbench.training.trials``): each combination of swept values as a run of its
 own seeds, and the sensitivity figure, final return against each swept value with a 95%
 bootstrap interval of the mean over seeds.
 
-A report's run is a dict (``rlbench.report.load``): ``dir``, ``summary``, ``metrics`` (leaves
+A report's run is a dict (``rlbench.reporting.report.load``): ``dir``, ``summary``, ``metrics`` (leaves
 [seed, iteration]), ``final`` [seed] and ``gymnasium`` (the check's record or None). A view of a
 swept run keeps those keys for its own seeds, with ``label`` (its name in the report),
 ``values`` (its swept values) and ``trials`` (its rows in the run's files).
@@ -15,7 +15,7 @@ import os
 import numpy as np
 
 from rlbench.analysis import stats
-from rlbench.results import write_png
+from rlbench.storage.results import write_png
 
 # the Gymnasium check's per-seed lists a view keeps for its own seeds
 PER_SEED = (

@@ -30,6 +30,15 @@ def bars(row: dict) -> list[tuple[str, float, float]]:
     return [b for b in out if b[2] > b[1]]
 
 
+def predicted_ends(row: dict) -> tuple[float, float] | None:
+    """Where a run's prediction (``rlbench.studies.costs``, in its timeline row) put the end of
+    its compiling and of its training: seconds since the session began, from its start."""
+    p, train = row.get("predicted"), row.get("train")
+    if not p or not train or train[0] is None:
+        return None
+    return train[0] + p["compile_s"], train[0] + p["compile_s"] + p["train_s"]
+
+
 def draw(session: dict, seed_study_hours: float, title: str, path: str) -> str | None:
     """The figure for one session of a study (its ``timeline``, ``seconds`` and ``device``);
     None where the session ran nothing."""
@@ -42,21 +51,31 @@ def draw(session: dict, seed_study_hours: float, title: str, path: str) -> str |
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
-    from rlbench.results import write_png
+    from rlbench.storage.results import write_png
 
     labels = list(rows)
     fig, (ax, total) = plt.subplots(
         2, 1, figsize=(9, 1.2 + 0.45 * len(labels) + 1.3), height_ratios=[len(labels) + 1, 1.6]
     )
     colour = dict(PHASES)
+    predicted = False
     for i, label in enumerate(labels):
         for phase, a, b in bars(rows[label]):
             ax.barh(i, (b - a) / 60, left=a / 60, color=colour[phase], height=0.6)
+        ends = predicted_ends(rows[label])
+        if ends:  # the predicted compile and training, outlined over the measured bars
+            predicted = True
+            start = rows[label]["train"][0]
+            ax.barh(i, (ends[1] - start) / 60, left=start / 60, height=0.8, fill=False, ls="--")
+            ax.plot([ends[0] / 60] * 2, [i - 0.4, i + 0.4], color="black", lw=0.8)
     ax.set_yticks(range(len(labels)), labels)
     ax.invert_yaxis()
     ax.set_xlabel("minutes since the study started")
+    handles = [Patch(color=c, label=p) for p, c in PHASES]
+    if predicted:
+        handles.append(Patch(fill=False, ls="--", label="predicted compile + train"))
     ax.legend(
-        handles=[Patch(color=c, label=p) for p, c in PHASES],
+        handles=handles,
         ncol=5,
         loc="lower left",
         bbox_to_anchor=(0, 1.0),

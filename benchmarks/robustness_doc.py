@@ -1,0 +1,97 @@
+"""docs/results.md's robustness section, from the committed robustness records
+(``results_doc.py`` puts it in the page)."""
+
+from __future__ import annotations
+
+import os
+
+from benchmarks.results_doc import RESULTS, ROOT, _read
+
+ROBUSTNESS = "robustness_cpu"  # rlbench.robustness --out of the committed runs
+ROBUSTNESS_CHECK = "robustness_gymnasium_cpu.json"  # benchmarks/robustness_gymnasium.py
+
+
+def robustness_section() -> list[str]:
+    """The committed runs' robustness (``python -m rlbench.robustness ... --out``): a figure per
+    environment, a row per run and perturbation, and the Gymnasium replays of some settings."""
+    path = os.path.join(RESULTS, ROBUSTNESS, "robustness.json")
+    if not os.path.exists(path):
+        return []
+    records = _read(path)["runs"]
+    lines = [
+        "## Robustness to perturbed physics",
+        "",
+        "Each seed's final policy on bodies perturbed one way at a time, 10 deterministic MJX "
+        "episodes per seed and setting, mean over seeds of each seed's mean return "
+        f"([methods](methods.md#robustness-to-perturbed-physics); records in "
+        f"[{ROBUSTNESS}/](../benchmarks/results/{ROBUSTNESS}/), each run's in its directory).",
+        "",
+    ]
+    for env in dict.fromkeys(r["env"] for r in records):
+        lines += [
+            f"![robustness on {env}](../benchmarks/results/{ROBUSTNESS}/robustness_{env}.png)",
+            "",
+        ]
+    lines += [
+        "Share of the nominal return kept, averaged over the four physical perturbations (mass, "
+        "friction, actuator gain, gravity) at each distance from nominal, and under observation "
+        "noise:",
+        "",
+        "| run | algo | env | nominal | kept at x0.75 and x1.25 | kept at x0.5 and x1.5 | "
+        "kept at noise 0.01 / 0.03 / 0.1 |",
+        "|---|---|---|---:|---:|---:|---:|",
+    ]
+    for r in records:
+        rel = os.path.relpath(os.path.join(ROOT, r["run"]), RESULTS)
+        nominal = next(x["mean"] for x in r["curves"]["mass"] if x["value"] == 1.0)
+
+        def kept(values, r=r, nominal=nominal):
+            shares = [
+                x["mean"] / nominal
+                for kind in ("mass", "friction", "actuator_gain", "gravity")
+                for x in r["curves"][kind]
+                if x["value"] in values
+            ]
+            return sum(shares) / len(shares)
+
+        noise = " / ".join(
+            f"{x['mean'] / nominal:.0%}" for x in r["curves"]["obs_noise"] if x["value"] > 0
+        )
+        lines.append(
+            f"| {rel} | {r['algo']} | {r['env']} | {nominal:,.0f} | {kept((0.75, 1.25)):.0%} | "
+            f"{kept((0.5, 1.5)):.0%} | {noise} |"
+        )
+    lines += [
+        "",
+        "| run | algo | env | perturbation | values | returns |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in records:
+        rel = os.path.relpath(os.path.join(ROOT, r["run"]), RESULTS)
+        for kind, rows in r["curves"].items():
+            values = " / ".join(f"{x['value']:g}" for x in rows)
+            rets = " / ".join("-" if x["mean"] is None else f"{x['mean']:,.0f}" for x in rows)
+            lines.append(
+                f"| [{rel}](../benchmarks/results/{rel}/) | {r['algo']} | {r['env']} | {kind} "
+                f"| {values} | {rets} |"
+            )
+    check = os.path.join(RESULTS, ROBUSTNESS_CHECK)
+    if os.path.exists(check):
+        lines += [
+            "",
+            "The same policies on the same perturbed bodies in Gymnasium's own environment on CPU "
+            f"MuJoCo ([{ROBUSTNESS_CHECK}](../benchmarks/results/{ROBUSTNESS_CHECK}); the model's "
+            "own solver where the runs capped it):",
+            "",
+            "| run | setting | MJX | Gymnasium (episodes per seed) |",
+            "|---|---|---:|---:|",
+        ]
+        for r in _read(check)["runs"]:
+            rel = os.path.relpath(os.path.join(ROOT, r["run"]), RESULTS)
+            for x in r["rows"]:
+                setting = "nominal" if x["kind"] == "nominal" else f"{x['kind']} {x['value']:g}"
+                lines.append(
+                    f"| {rel} | {setting} | {x['mjx_mean']:,.0f} | "
+                    f"{x['gymnasium_mean']:,.0f} ({r['episodes']}) |"
+                )
+    return [*lines, ""]

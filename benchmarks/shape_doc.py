@@ -1,0 +1,197 @@
+"""docs/results.md's section on PPO's rollout shape on Hopper and its figure
+(docs/rollout_shape.png), from the committed runs (``results_doc.py`` puts them in the page)."""
+
+from __future__ import annotations
+
+import glob
+import os
+
+from benchmarks.results_doc import RESULTS, _config, _form, _pm, _read, _solver, eval_curve
+
+SHAPES = "runs/ppo_hopper_rollout_shape_cpu"
+
+
+def shape_rows() -> list[tuple[str, int, int, list[float]]]:
+    """(run, environments, steps per environment, final returns per seed) of the study PPO's
+    rollout-shape runs on Hopper: the same 2,048 samples per update, collected in other shapes."""
+    out = []
+    for path in sorted(glob.glob(os.path.join(RESULTS, SHAPES, "*", "summary.json"))):
+        d = os.path.dirname(path)
+        s, cfg = _read(path), _config(d)
+        if s["env_steps_per_seed"] != 98_304:
+            continue
+        a = cfg["algo"]
+        out.append(
+            (os.path.basename(d), a["num_envs"], a["rollout_steps"], s["final_return_per_seed"])
+        )
+    return sorted(out, key=lambda r: r[2])
+
+
+ABLATION = "runs/ppo_hopper_ablation_h200"
+# the one-environment form and the study's GPU form at an earlier commit, beside the ablation
+REFERENCES = ("runs/paper_ppo_hopper_cpu", "studies/paper_10_h100/ppo_hopper")
+CHECKPOINTS = (124_928, 249_856, 499_712, 999_424)  # evaluation steps every run shares
+
+
+def _factor(rel: str, cfg: dict) -> str:
+    a = cfg["algo"]
+    if rel in REFERENCES:
+        return "one environment" if a["num_envs"] == 1 else "study's GPU form (10-seed study)"
+    parts = [f"solver {_solver(cfg)}"]
+    if a.get("stagger_starts"):
+        parts.append("staggered starts")
+    if a.get("advantage_norm_over", "minibatch") == "batch":
+        parts.append("advantages normalised over the rollout")
+    return ", ".join(parts)
+
+
+def ablation_rows() -> list[tuple[str, dict, dict, dict[int, list[float]]]]:
+    """(run, config, summary, evaluation curve) of the Hopper PPO ablation and its references."""
+    dirs = [os.path.join(RESULTS, r) for r in REFERENCES]
+    dirs += sorted(
+        os.path.dirname(p) for p in glob.glob(os.path.join(RESULTS, ABLATION, "*", "summary.json"))
+    )
+    out = []
+    for d in dirs:
+        if os.path.exists(os.path.join(d, "summary.json")):
+            rel = os.path.relpath(d, RESULTS)
+            out.append((rel, _config(d), _read(os.path.join(d, "summary.json")), eval_curve(d)))
+    return out
+
+
+def _mean_ci(values: list[float]) -> tuple[float, float, float]:
+    """Mean over seeds and its 95% bootstrap interval."""
+    import numpy as np
+
+    from rlbench.analysis.stats import stratified_bootstrap_ci
+
+    x = np.asarray(values, float)
+    lo, hi = stratified_bootstrap_ci(x, statistic=np.mean)
+    return float(x.mean()), lo, hi
+
+
+def shape_figure(path: str) -> None:
+    """docs/rollout_shape.png: the study PPO's return on Hopper against how its 2,048 samples per
+    update are collected, at the first evaluation every run reached (mean over seeds with its 95%
+    bootstrap interval, and each seed), and each run's evaluation curve (mean over seeds)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from rlbench.storage import results
+
+    rows = ablation_rows()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
+    at = CHECKPOINTS[0]
+    ticks = []
+    for rel, cfg, _, curve in rows:
+        steps = sorted(curve)
+        right.plot(
+            steps,
+            [sum(curve[k]) / len(curve[k]) for k in steps],
+            marker=".",
+            label=_label(rel, cfg),
+        )
+        seeds = curve.get(at, [])
+        if not seeds:
+            continue
+        i = len(ticks)
+        ticks.append(_label(rel, cfg))
+        mean, lo, hi = _mean_ci(seeds)
+        left.errorbar(
+            [i], [mean], yerr=[[mean - lo], [hi - mean]], fmt="o", color="tab:blue", capsize=4
+        )
+        left.scatter([i] * len(seeds), seeds, color="tab:gray", alpha=0.5, s=12)
+    left.set_xticks(range(len(ticks)), ticks, rotation=35, ha="right", fontsize=7)
+    left.set_ylabel(f"evaluation return at {at:,} steps")
+    left.set_title("Return against rollout shape (95% interval)", fontsize=9)
+    right.set_xlabel("environment steps per seed")
+    right.set_ylabel("evaluation return (mean over seeds)")
+    right.set_title("Learning curves", fontsize=9)
+    right.legend(fontsize=6)
+    for ax in (left, right):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    results.write_png(path, fig, dpi=90)
+    plt.close(fig)
+
+
+def _label(rel: str, cfg: dict) -> str:
+    a = cfg["algo"]
+    name = f"{a['num_envs']} x {a['rollout_steps']}"
+    if rel in REFERENCES:
+        return name + (" (CPU)" if a["num_envs"] == 1 else " (earlier)")
+    extra = {"model": " model solver"}.get(_solver(cfg), "")
+    if a.get("stagger_starts"):
+        extra += " staggered"
+    if a.get("advantage_norm_over", "minibatch") == "batch":
+        extra += " batch-norm adv"
+    return name + extra
+
+
+def shape_section() -> list[str]:
+    import numpy as np
+
+    lines = [
+        "## PPO's rollout shape on Hopper",
+        "",
+        "The study's PPO with GAE on Hopper, 5 seeds, its hyperparameters and 2,048 samples per "
+        "update throughout, collected as environments x steps per environment. One factor at a "
+        "time: the rollout shape (solver capped), and at the study's GPU shape, 256 x 8, the "
+        "solver cap off, episodes started at staggered points of their time limit "
+        "(`algo.stagger_starts`) and advantages normalised over the whole rollout instead of each "
+        "minibatch (`algo.advantage_norm_over=batch`). Returns are each seed's deterministic "
+        "evaluation at the steps named (mean ± std over seeds). The GPU runs are "
+        f"[{ABLATION}](../benchmarks/results/{ABLATION}/), from "
+        "`benchmarks/plans/learning.toml` on one H200 "
+        "([ppo_hopper_ablation_h200.json](../benchmarks/results/ppo_hopper_ablation_h200.json)); "
+        "six of them shared the GPU for most of their training, so their wall-clocks above are "
+        "contended. Those that stopped before 1M steps are the plan's to run again; their "
+        "checkpoints were not kept, so they start over.",
+        "",
+        "What the runs show: at 256 x 8 none of the three factors moves the return off the others "
+        "at any shared step, and the run with the solver cap off, the only 256 x 8 run to reach "
+        "1M steps, ends far below the one-environment form. The rollout shape does: segments of 32 or 64 steps score above every "
+        "8-step run at each step they share (32 and 64 steps do not differ at the first "
+        "evaluation), and the one-environment form, 2,048 steps per segment, above all of them. "
+        "A segment of 8 steps ends long before GAE's horizon (about 17 steps at gamma 0.99, "
+        "lambda 0.95), so nearly every advantage leans on the value function's bootstrap, which "
+        "is poorest early in training; both variants bootstrap truncated "
+        "segments from V of the last state (`rlbench/core/ops.py`, tested against a NumPy loop). "
+        "Whether a parallel form of 16 or more steps per segment reaches the one-environment "
+        "return at 1M steps is what the plan's remaining runs measure (16 x 128, 8 x 256, and "
+        "64 x 32 and 32 x 64 carried on to 1M); until they have run, the study's GPU presets "
+        "keep 256 x 8, and on Hopper they learn less than the study's one-environment PPO.",
+        "",
+        "![return against rollout shape](rollout_shape.png)",
+        "",
+        "| run | form | factor | card | steps reached | "
+        + " | ".join(f"at {c:,}" for c in CHECKPOINTS)
+        + " |",
+        "|---|---|---|---|---:|" + "---:|" * len(CHECKPOINTS),
+    ]
+    for rel, cfg, s, curve in ablation_rows():
+        cells = []
+        for c in CHECKPOINTS:
+            v = curve.get(c)
+            cells.append(_pm(float(np.mean(v)), float(np.std(v))) if v else "")
+        lines.append(
+            f"| [{rel}](../benchmarks/results/{rel}/) | {_form(cfg)} | {_factor(rel, cfg)} "
+            f"| {s['device']['device_kind']} | {s['env_steps_per_seed']:,} | "
+            + " | ".join(cells)
+            + " |"
+        )
+    lines += [
+        "",
+        "At a smaller scale, on the CPU, 98,304 steps per seed with the solver capped "
+        f"([{SHAPES}](../benchmarks/results/{SHAPES}/), `run.sh` there has the commands):",
+        "",
+        "| shape | seeds | final returns |",
+        "|---|---:|---|",
+    ]
+    for _, envs, steps, finals in shape_rows():
+        lines.append(
+            f"| {envs} envs x {steps} | {len(finals)} | {', '.join(f'{x:,.0f}' for x in finals)} |"
+        )
+    return lines

@@ -1,0 +1,155 @@
+"""What a study's run will cost before it starts (``predict``), and the table of earlier runs the
+study learns it from (``record``, ``load``, ``save``).
+
+A run of a configuration measured before on the same kind of device (the same fingerprint: its
+algorithm, body, every option that sets a shape or a loop length, its trials) is predicted from
+that measurement: its compile seconds, and its seconds per iteration times this run's iterations
+(a longer or a resumed run of the same shapes costs in proportion). Any other run is predicted by
+the structural model: compile seconds from the table's runs of the same algorithm, else a default,
+and training as its sequential calls times their latency, a training iteration being
+``updates_per_iteration`` gradient updates after ``env_steps_per_iteration`` vectorised
+environment steps; both latencies are fitted to the table's runs on the device where it has some,
+else the defaults below. A study writes the table where later studies find it
+(``$RLBENCH_COST_TABLE``, else ``~/.cache/rlbench/costs.json``) and a copy beside itself.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+
+# seconds per sequential call where the table knows nothing of a device: a gradient update, a
+# vectorised environment step; compile seconds per run. GPU values are the H100's: the study
+# SAC's update (sac_speed_h100.json, 267 us) and the 10-seed study's runs (paper_10_h100).
+DEFAULTS = {
+    "gpu": {"update": 2.7e-4, "env_step": 4e-4, "compile": 120.0},
+    "cpu": {"update": 2e-3, "env_step": 3e-3, "compile": 40.0},
+}
+# options that set no shape and no loop length: runs differing only in them cost the same
+UNSHAPED = ("total_steps", "learning_rate", "alpha_learning_rate", "gamma", "tau", "gae_lambda")
+UNSHAPED += ("clip_eps", "vf_coef", "ent_coef", "init_alpha", "target_entropy", "reward_scale")
+UNSHAPED += ("init_std", "eval_every")
+
+
+@dataclasses.dataclass
+class Cost:
+    """A run's predicted seconds: compiling, training, and which rule predicted them."""
+
+    compile_s: float
+    train_s: float
+    source: str  # "measured" (its fingerprint's earlier run) or "model"
+
+    @property
+    def total_s(self) -> float:
+        return self.compile_s + self.train_s
+
+    def to_json(self) -> dict:
+        return {**dataclasses.asdict(self), "total_s": self.total_s}
+
+
+def updates_per_iteration(cfg) -> int:
+    """Sequential gradient updates of one logged iteration: a replay learner's updates after
+    each vectorised step, or PPO's epochs of minibatches."""
+    if hasattr(cfg, "updates_per_step") and hasattr(cfg, "log_every"):
+        return (cfg.log_every // cfg.num_envs) * cfg.updates_per_step
+    return getattr(cfg, "num_epochs", 1) * getattr(cfg, "num_minibatches", 1)
+
+
+def env_steps_per_iteration(cfg) -> int:
+    """Sequential vectorised environment steps of one logged iteration."""
+    if hasattr(cfg, "log_every"):
+        return cfg.log_every // cfg.num_envs
+    return getattr(cfg, "rollout_steps", 1)
+
+
+def fingerprint(run_cfg, algo_cfg, device: str) -> str:
+    """What a run's cost depends on: the device, the algorithm, the body and its solver, the
+    trials, and every option that sets a shape or a loop length."""
+    shaped = {k: v for k, v in dataclasses.asdict(algo_cfg).items() if k not in UNSHAPED}
+    env = dataclasses.asdict(run_cfg.env)
+    key = [device, run_cfg.algo, env, run_cfg.trials, shaped]
+    return json.dumps(key, sort_keys=True, default=str)
+
+
+def _kind(device: str) -> str:
+    return "cpu" if device.lower() == "cpu" else "gpu"
+
+
+def fit(table: dict, device: str) -> dict:
+    """The latencies and compile seconds of ``device``: least squares of seconds per iteration
+    on (updates, env steps) per iteration over the table's runs there (the defaults where it has
+    fewer than two distinct ones)."""
+    import numpy as np
+
+    rows = [r for r in table.get("runs", {}).values() if r["device"] == device]
+    out = dict(DEFAULTS[_kind(device)])
+    if rows:
+        out["compile"] = float(np.median([r["compile_s"] for r in rows]))
+    design = np.array([[r["updates_per_iteration"], r["env_steps_per_iteration"]] for r in rows])
+    if len(rows) >= 2 and np.linalg.matrix_rank(design) == 2:
+        y = np.array([r["run_s"] / r["iterations"] for r in rows])
+        (update, env_step), *_ = np.linalg.lstsq(design, y, rcond=None)
+        if update > 0 and env_step > 0:
+            out.update(update=float(update), env_step=float(env_step))
+    return out
+
+
+def predict(run_cfg, algo_cfg, device: str, table: dict) -> Cost:
+    """A run's cost before it starts (the module's docstring says how)."""
+    known = table.get("runs", {}).get(fingerprint(run_cfg, algo_cfg, device))
+    iterations = algo_cfg.num_iterations
+    if known:
+        per_iteration = known["run_s"] / known["iterations"]
+        return Cost(known["compile_s"], per_iteration * iterations, "measured")
+    p = fit(table, device)
+    per_iteration = (
+        updates_per_iteration(algo_cfg) * p["update"]
+        + env_steps_per_iteration(algo_cfg) * p["env_step"]
+    )
+    return Cost(p["compile"], per_iteration * iterations, "model")
+
+
+def record(table: dict, run_cfg, algo_cfg, device: str, summary: dict) -> None:
+    """A finished run's measurement into ``table`` (in place), under its fingerprint."""
+    if not summary.get("iterations"):
+        return
+    table.setdefault("runs", {})[fingerprint(run_cfg, algo_cfg, device)] = {
+        "device": device,
+        "algo": run_cfg.algo,
+        "env": run_cfg.env.name,
+        "iterations": summary["iterations"],
+        "updates_per_iteration": updates_per_iteration(algo_cfg),
+        "env_steps_per_iteration": env_steps_per_iteration(algo_cfg),
+        "compile_s": summary["compile_seconds"],
+        "run_s": summary["run_seconds"],
+    }
+
+
+def table_path() -> str:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.environ.get("RLBENCH_COST_TABLE") or os.path.join(base, "rlbench", "costs.json")
+
+
+def load(path: str | None = None) -> dict:
+    """The table at ``path`` (``table_path()`` by default); empty where there is none or it
+    cannot be read (a prediction then comes from the model)."""
+    try:
+        with open(path or table_path()) as f:
+            table = json.load(f)
+        return table if isinstance(table, dict) else {}
+    except (OSError, ValueError):
+        return {}
+
+
+def save(table: dict, path: str | None = None) -> None:
+    """The table written whole at ``path``; a table that cannot be written is skipped (it only
+    improves predictions)."""
+    from rlbench.storage import results
+
+    path = path or table_path()
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        results.write_json(path, table)
+    except OSError:
+        pass
