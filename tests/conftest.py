@@ -149,3 +149,29 @@ def quick_study(request, tmp_path_factory):
         done.update(stdout=out.stdout, stderr=out.stderr)
         (kept / "process.json").write_text(json.dumps(done))
     return str(root), out
+
+
+# The development lane, ``pytest -m "not slow"`` (README): what trains, compiles a MuJoCo body,
+# runs a benchmark script, a study or a subprocess run is marked slow here, by module or name.
+SLOW_MODULES = {
+    "test_algos",
+    "test_envs",
+    "test_evaluate",
+    "test_extending",
+    "test_faults",
+    "test_install",
+    "test_report_page",
+    "test_robustness",
+    "test_run",
+    "test_sharding",
+    "test_study",
+    "test_sweep",
+}
+SLOW_NAMES = ("_small", "driver_runs_a_plan", "failed_job_in_a_sweep", "video_of_a_few_frames")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        module = item.module.__name__.rsplit(".", 1)[-1]
+        if module in SLOW_MODULES or any(n in item.name for n in SLOW_NAMES):
+            item.add_marker(pytest.mark.slow)

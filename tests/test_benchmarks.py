@@ -105,7 +105,9 @@ def test_driver_refuses_a_bad_plan_naming_the_step(tmp_path):
         "suite",
         "sac_hopper",
         "fast_sac",
+        "fast_sac_hopper",
         "sweep_cost",
+        "critical",
     ],
 )
 def test_every_plan_composes(plan):

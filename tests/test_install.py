@@ -29,6 +29,11 @@ def test_the_wheel_carries_the_configs(installed):
         "rlbench/configs/solver/capped.yaml",
     ):
         assert needed in names, needed
+    # every subpackage of rlbench/ (setuptools finds them; none is listed by hand)
+    for d, _, files in os.walk(os.path.join(ROOT, "rlbench")):
+        if "__init__.py" in files:
+            rel = os.path.relpath(os.path.join(d, "__init__.py"), ROOT).replace(os.sep, "/")
+            assert rel in names, rel
 
 
 @pytest.mark.parametrize(

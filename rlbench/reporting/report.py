@@ -196,7 +196,7 @@ def sections(
             "Gaits",
             [
                 "Labels from one deterministic episode per seed (the first the Gymnasium check "
-                "played, or one in MJX where a run has no check; thresholds: "
+                "played, where the run kept it, else one in MJX; thresholds: "
                 f"{th}).",
                 gait_section(runs, th, episodes_of, say)
                 if episodes_of

@@ -15,7 +15,7 @@ import optax
 
 from rlbench import training
 from rlbench.algos.ppo.config import PPOConfig
-from rlbench.algos.ppo.spec import (
+from rlbench.algos.ppo.parts import (
     PPOSpec,
     PPOState,
     Transition,
