@@ -3,8 +3,9 @@ pure functions of one state record: the algorithm module the registry names (its
 ``rlbench.training``'s). ``config`` holds its record, ``parts`` its state and fixed parts, ``ppo``
 the rollout, the loss and the update."""
 
-# each name and the submodule it lives in: imported at first use, so that composing a
-# configuration (which imports only ``config``) does not import JAX and MJX
+from rlbench.algos import lazy
+
+# each name and the submodule it lives in, imported at first use (``rlbench.algos.lazy``)
 _WHERE = {
     "PPOConfig": "config",
     "PPOSpec": "parts",
@@ -34,13 +35,4 @@ _WHERE = {
     "update": "ppo",
 }
 __all__ = sorted(_WHERE)
-
-
-def __getattr__(name: str):
-    if name not in _WHERE:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy(__name__, _WHERE)

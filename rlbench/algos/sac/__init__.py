@@ -3,8 +3,9 @@ module the registry names (its protocol is ``rlbench.training``'s). ``config`` h
 ``learner`` the losses and gradient steps, ``sac`` the environment steps, the replay buffer and
 the update."""
 
-# each name and the submodule it lives in: imported at first use, so that composing a
-# configuration (which imports only ``config``) does not import JAX and MJX
+from rlbench.algos import lazy
+
+# each name and the submodule it lives in, imported at first use (``rlbench.algos.lazy``)
 _WHERE = {
     "Noise": "learner",
     "SACConfig": "config",
@@ -32,13 +33,4 @@ _WHERE = {
     "updates": "sac",
 }
 __all__ = sorted(_WHERE)
-
-
-def __getattr__(name: str):
-    if name not in _WHERE:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy(__name__, _WHERE)
