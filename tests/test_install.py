@@ -29,7 +29,7 @@ def test_the_wheel_carries_the_configs(installed):
         "rlbench/configs/solver/capped.yaml",
     ):
         assert needed in names, needed
-    # every subpackage of rlbench/ (setuptools finds them; none is listed by hand)
+    # every subpackage of rlbench/ (pyproject.toml lists them: a new one missing fails here)
     for d, _, files in os.walk(os.path.join(ROOT, "rlbench")):
         if "__init__.py" in files:
             rel = os.path.relpath(os.path.join(d, "__init__.py"), ROOT).replace(os.sep, "/")
