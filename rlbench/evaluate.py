@@ -104,7 +104,3 @@ def _evaluate(p, args):
 
 if __name__ == "__main__":
     main()
-
-
-if __name__ == "__main__":
-    main()

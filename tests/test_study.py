@@ -75,6 +75,9 @@ def check_quick_study(root, films: bool = True) -> None:
         assert f"| {label} | {ret(g['mjx_mean'])} ± {ret(g['mjx_std'])} |" in text
         mosaic = os.path.join(run, "videos", "mosaic.mp4")
         assert os.path.getsize(mosaic) > 1000 if films else not os.path.exists(mosaic)
+        # the check ran its command once, and that command played the episodes once
+        check = open(os.path.join(d, "logs", f"{label}.check.log")).read()
+        assert check.count("rlbench.evaluate ") == 1 and check.count("written: ") == 1, check
     assert "SAC (sac_halfcheetah) > PPO (GAE) (ppo_halfcheetah)" in text
     assert os.path.exists(os.path.join(d, "curves_halfcheetah.png"))
     record = json.load(open(os.path.join(d, "study.json")))
