@@ -19,7 +19,6 @@ import hashlib
 import lzma
 import os
 import shutil
-import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -72,18 +71,14 @@ def copy_run(src: str, dest: str, digest_only: bool = False) -> list[str]:
     return sorted([*written, "metrics.csv.xz"])
 
 
-def tracked_bytes(folder: str = os.path.join(ROOT, "benchmarks", "results")) -> int:
-    """Bytes of the files git tracks under ``folder``, plus those not yet added (what a commit of
-    the folder would hold)."""
-    listed = subprocess.run(
-        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard", folder],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
-    paths = [os.path.join(ROOT, p) for p in listed.split("\0") if p]
-    return sum(os.path.getsize(p) for p in paths if os.path.isfile(p))
+def tracked_bytes(folder: str = "benchmarks/results/") -> int:
+    """Bytes of the files under ``folder`` (relative to the checkout) that a commit of it would
+    hold: tracked ones and those not yet added (``carry.checkout_files``, what a GPU call sends)."""
+    from benchmarks.gpu.carry import checkout_files
+
+    return sum(
+        os.path.getsize(os.path.join(ROOT, p)) for p in checkout_files() if p.startswith(folder)
+    )
 
 
 def main(argv=None):
