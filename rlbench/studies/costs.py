@@ -19,6 +19,8 @@ import dataclasses
 import json
 import os
 
+from rlbench.config.records import OffPolicySchedule
+
 # seconds per sequential call where the table knows nothing of a device: a gradient update, a
 # vectorised environment step; compile seconds per run. GPU values are the H100's: the study
 # SAC's update (sac_speed_h100.json, 267 us) and the 10-seed study's runs (paper_10_h100).
@@ -51,15 +53,15 @@ class Cost:
 def updates_per_iteration(cfg) -> int:
     """Sequential gradient updates of one logged iteration: a replay learner's updates after
     each vectorised step, or PPO's epochs of minibatches."""
-    if hasattr(cfg, "updates_per_step") and hasattr(cfg, "log_every"):
-        return (cfg.log_every // cfg.num_envs) * cfg.updates_per_step
+    if isinstance(cfg, OffPolicySchedule):
+        return cfg.env_steps_per_iter_per_env * cfg.updates_per_step
     return getattr(cfg, "num_epochs", 1) * getattr(cfg, "num_minibatches", 1)
 
 
 def env_steps_per_iteration(cfg) -> int:
     """Sequential vectorised environment steps of one logged iteration."""
-    if hasattr(cfg, "log_every"):
-        return cfg.log_every // cfg.num_envs
+    if isinstance(cfg, OffPolicySchedule):
+        return cfg.env_steps_per_iter_per_env
     return getattr(cfg, "rollout_steps", 1)
 
 
