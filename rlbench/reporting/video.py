@@ -69,14 +69,14 @@ def frame_stride(dt: float, max_fps: float) -> int:
     return max(1, int(np.ceil(1.0 / (dt * max_fps) - 1e-9)))
 
 
-def write_video(path: str, frames: np.ndarray, fps: float) -> None:
+def write_video(path: str, frames: np.ndarray, fps: float, how: str | None = None) -> None:
     """An MP4 of frames [T, H, W, 3] written under a temporary name and moved into place (never
-    half a file): H.264 through ffmpeg, or VP9 through OpenCV where there is no ffmpeg
-    (``rendering.encoder``)."""
+    half a file): H.264 through ffmpeg, or VP9 through OpenCV where there is no ffmpeg; ``how``:
+    what ``rendering.encoder`` chose, asked here where the caller has not."""
     from rlbench.runtime.rendering import OPENCV, encoder
     from rlbench.storage.results import atomic_path
 
-    how = encoder()
+    how = how or encoder()
     tmp, commit = atomic_path(path)
     try:
         if how == OPENCV:
@@ -118,7 +118,9 @@ def write_videos(
     ``rlbench.evaluation.loading.LoadedRun``; ``rollout``: its episodes where already played;
     ``say(line)`` after each seed."""
     from rlbench.evaluation.rollouts import rollouts
+    from rlbench.runtime.rendering import encoder
 
+    how = encoder()  # once for every video of the run
     # the whole episode, so each label carries the episode's full return
     r = rollout if rollout is not None else rollouts(run)
     if "qpos" not in r:
@@ -139,7 +141,7 @@ def write_videos(
         # evaluation episodes behind summary.json's final return
         frames = label(frames, f"seed {s}: return {r['returns'][s]:.0f}, {length} steps")
         path = os.path.join(out_dir, f"seed_{s}.mp4")
-        write_video(path, frames, fps)
+        write_video(path, frames, fps, how)
         paths.append(path)
         tiles.append(frames)
         if say:
@@ -148,7 +150,7 @@ def write_videos(
             )
     path = os.path.join(out_dir, layout.MOSAIC)
     both = mosaic(tiles, columns=min(len(tiles), 3))
-    write_video(path, both, fps)
+    write_video(path, both, fps, how)
     still = os.path.join(out_dir, layout.MOSAIC_STILL)
     write_still(still, both[len(both) // 2])
     return [*paths, path, still]

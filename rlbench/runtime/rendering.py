@@ -8,7 +8,7 @@ same process waits for ever.
   its library is installed, else EGL, never GLFW (it needs a display and warns on a headless
   machine). The probe then checks that the choice renders.
 - MP4s are encoded with the system's ``ffmpeg`` or, where there is none, the one the
-  ``imageio-ffmpeg`` wheel ships.
+  ``imageio-ffmpeg`` wheel ships, else with OpenCV's own FFmpeg (VP9) where OpenCV is there.
 """
 
 from __future__ import annotations
