@@ -16,9 +16,11 @@ PAIR = "runs/fast_sac_h200"  # benchmarks/plans/fast_sac.toml, one run at a time
 DIAGNOSIS = "runs/fast_sac_hopper_h100"  # benchmarks/plans/fast_sac_hopper.toml on one H100
 STUDY = "studies/paper_10_h100"  # the study's SAC, for scale where it fits the axis
 BODIES = ("hopper", "halfcheetah")
+# other fast SAC forms run beside a body's pair: (directory suffix, label)
+FORMS = {"hopper": (("4x4096", "fast SAC, 4 updates of 4,096"),)}
 # each change of the diagnosis, in the order the table and figure give them
 CHANGES = (
-    ("init_alpha", "algo.init_alpha=1.0", "the preset (in the init_alpha sweep)"),
+    ("init_alpha", "algo.init_alpha=1.0", "the base (in the init_alpha sweep)"),
     ("init_alpha", "algo.init_alpha=0.1", "initial temperature 0.1"),
     ("init_alpha", "algo.init_alpha=0.01", "initial temperature 0.01"),
     (
@@ -78,8 +80,9 @@ def diagnosis_section() -> list[str]:
     lines = [
         "## Fast SAC on Hopper, one change at a time",
         "",
-        "`experiment=fast_sac_hopper` (1,024 environments, 4 updates of 4,096 per vectorised "
-        "step) with one change each, 2 seeds, on one H100 (`benchmarks/plans/fast_sac_hopper.toml`"
+        "HalfCheetah's form of fast SAC on Hopper (`experiment=fast_sac_hopper "
+        "algo.updates_per_step=4 algo.batch_size=4096`: 1,024 environments, 4 updates of 4,096 "
+        "per vectorised step) with one change each, 2 seeds, on one H100 (`benchmarks/plans/fast_sac_hopper.toml`"
         f", runs in [{DIAGNOSIS}](../benchmarks/results/{DIAGNOSIS}/), one record per call in "
         "[fast_sac_hopper_h100.json](../benchmarks/results/fast_sac_hopper_h100.json)). Scalar "
         "changes were sweeps, every value beside the preset's in one program. Four runs shared the "
@@ -128,16 +131,20 @@ def diagnosis_figure(path: str) -> None:
         ax.set_ylabel("evaluation return (mean of 2 seeds)")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=6)
-    fig.suptitle("Fast SAC on Hopper: one change at a time from experiment=fast_sac_hopper")
+    fig.suptitle("Fast SAC on Hopper: one change at a time from HalfCheetah's form")
     fig.tight_layout()
     results.write_png(path, fig, dpi=90)
     plt.close(fig)
 
 
 def _pair(body: str) -> dict[str, str]:
-    """{"fast SAC": dir, "tuned PPO": dir} of a body's committed one-card pair."""
+    """{label: dir} of a body's committed one-card runs: fast SAC's preset, any other fast SAC
+    form measured beside it (FORMS), and tuned PPO."""
+    names = [("fast SAC", f"fast_sac_{body}")]
+    names += [(label, f"fast_sac_{body}_{suffix}") for suffix, label in FORMS.get(body, ())]
+    names.append(("tuned PPO", f"tuned_ppo_{body}"))
     out = {}
-    for label, name in (("fast SAC", f"fast_sac_{body}"), ("tuned PPO", f"tuned_ppo_{body}")):
+    for label, name in names:
         d = os.path.join(RESULTS, PAIR, name)
         if os.path.exists(os.path.join(d, "summary.json")):
             out[label] = d
@@ -160,10 +167,10 @@ def pair_section() -> list[str]:
         f"[{PAIR}](../benchmarks/results/{PAIR}/)). Seconds are the run's compile and training "
         "(the process's clock less start-up and file writing); the returns at PPO's seconds are "
         "fast SAC's last evaluation by then. Gymnasium: the final policies replayed on CPU "
-        "MuJoCo (10 episodes per seed). Tuned PPO Hopper stopped at iteration 342 of 456 (the "
-        "plan's deadline); its replay is of that policy. Only fast SAC HalfCheetah keeps its "
-        "policy file here: the others keep its sha256 (the replayable tuned PPO runs are "
-        "runs/tuned_ppo_*_h100).",
+        "MuJoCo (10 episodes per seed). Fast SAC on Hopper is its preset (64 updates of 1,024 "
+        "per vectorised step, 3.07M steps) and, beside it, HalfCheetah's form (4 updates of "
+        "4,096, 10.24M steps). The fast SAC presets keep their policy files here; the others "
+        "keep their sha256 (the replayable tuned PPO runs are runs/tuned_ppo_*_h100).",
         "",
         "| body | run | compile s | training s | MJX final | Gymnasium | fast SAC at PPO's "
         "training s | at PPO's compile + training s |",
@@ -171,16 +178,16 @@ def pair_section() -> list[str]:
     ]
     for body in BODIES:
         pair = _pair(body)
-        if len(pair) < 2:
+        if "fast SAC" not in pair or "tuned PPO" not in pair:
             continue
-        sac = _process_curve(pair["fast SAC"])
         ppo_s = _read(os.path.join(pair["tuned PPO"], "summary.json"))
         for label, d in pair.items():
             s = _read(os.path.join(d, "summary.json"))
             g = _read(os.path.join(d, "gymnasium_eval.json"))
             rel = os.path.relpath(d, RESULTS)
             extra = ["", ""]
-            if label == "fast SAC":
+            if label.startswith("fast SAC"):
+                sac = _process_curve(d)
                 train_only = _at((sac[0] - s["compile_seconds"], sac[1]), ppo_s["run_seconds"])
                 whole = _at(sac, ppo_s["compile_seconds"] + ppo_s["run_seconds"])
                 extra = [f"{x:,.0f}" if x is not None else "-" for x in (train_only, whole)]
@@ -209,14 +216,15 @@ def pair_figure(path: str) -> None:
 
     from rlbench.storage import results
 
-    bodies = [b for b in BODIES if len(_pair(b)) == 2]
+    bodies = [b for b in BODIES if {"fast SAC", "tuned PPO"} <= set(_pair(b))]
     fig, axes = plt.subplots(1, len(bodies), figsize=(5.5 * len(bodies), 3.8), squeeze=False)
     for ax, body in zip(axes[0], bodies, strict=True):
         limit = 0.0
         for label, d in _pair(body).items():
             secs, ret = _process_curve(d)
             limit = max(limit, secs[-1])
-            ax.plot(secs, ret, marker=".", label=f"{label} (H200, alone)")
+            color = "C1" if label == "tuned PPO" else "C0" if label == "fast SAC" else "C2"
+            ax.plot(secs, ret, marker=".", color=color, label=f"{label} (H200, alone)")
         study = os.path.join(RESULTS, STUDY, f"sac_{body}")
         if os.path.exists(study):
             secs, ret = _process_curve(study)
@@ -226,13 +234,15 @@ def pair_figure(path: str) -> None:
                 [r for r, k in zip(ret, keep, strict=True) if k],
                 ":",
                 marker=".",
+                color="C3",
                 label="study's SAC (H100, 6 runs under MPS)",
             )
         ax.set_title(body)
         ax.set_xlabel("compile + training seconds")
         ax.set_ylabel("evaluation return (mean over seeds)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.set_ylim(top=ax.get_ylim()[1] * 1.3)  # room for the legend above the curves
+        ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     results.write_png(path, fig, dpi=90)
     plt.close(fig)

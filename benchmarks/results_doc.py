@@ -143,6 +143,16 @@ REPLACED = (
         "studies/paper_10_h100/sac_hopper, sac_halfcheetah",
         "the study's SAC at 2 seeds and 300-400k steps on a CPU; the study at 10 seeds and 1M",
     ),
+    (
+        "runs/fast_sac_h200/tuned_ppo_hopper at 07dd4db (stopped at iteration 342 of 456)",
+        "runs/fast_sac_h200/tuned_ppo_hopper at 0f08771",
+        "the same preset on the same kind of card, run to its end",
+    ),
+    (
+        "robustness_cpu/robustness.json",
+        "each covered run's robustness.json",
+        "the same four records, kept once",
+    ),
 )
 
 

@@ -7,24 +7,33 @@ import os
 
 from benchmarks.results_doc import RESULTS, ROOT, _read
 
-ROBUSTNESS = "robustness_cpu"  # rlbench.robustness --out of the committed runs
+ROBUSTNESS = "robustness_cpu"  # rlbench.robustness --out of the runs below: tables, figures
+# the runs it covered, in its order; each keeps its whole record in <run>/robustness.json (the
+# --out folder's combined robustness.json is the same four records, so it is not kept twice)
+ROBUSTNESS_RUNS = (
+    "runs/tuned_ppo_hopper_15m_4x8_h100",
+    "studies/paper_10_h100/sac_hopper",
+    "runs/tuned_ppo_halfcheetah_std0135_h100",
+    "studies/paper_10_h100/sac_halfcheetah",
+)
 ROBUSTNESS_CHECK = "robustness_gymnasium_cpu.json"  # benchmarks/robustness_gymnasium.py
 
 
 def robustness_section() -> list[str]:
     """The committed runs' robustness (``python -m rlbench.robustness ... --out``): a figure per
     environment, a row per run and perturbation, and the Gymnasium replays of some settings."""
-    path = os.path.join(RESULTS, ROBUSTNESS, "robustness.json")
-    if not os.path.exists(path):
+    paths = [os.path.join(RESULTS, r, "robustness.json") for r in ROBUSTNESS_RUNS]
+    if not all(os.path.exists(p) for p in paths):
         return []
-    records = _read(path)["runs"]
+    records = [_read(p) for p in paths]
     lines = [
         "## Robustness to perturbed physics",
         "",
         "Each seed's final policy on bodies perturbed one way at a time, 10 deterministic MJX "
         "episodes per seed and setting, mean over seeds of each seed's mean return "
-        f"([methods](methods.md#robustness-to-perturbed-physics); records in "
-        f"[{ROBUSTNESS}/](../benchmarks/results/{ROBUSTNESS}/), each run's in its directory).",
+        f"([methods](methods.md#robustness-to-perturbed-physics); records "
+        f"in each run's directory, tables and figures in [{ROBUSTNESS}/](../benchmarks/results/"
+        f"{ROBUSTNESS}/)).",
         "",
     ]
     for env in dict.fromkeys(r["env"] for r in records):

@@ -69,21 +69,38 @@ def test_gpu_presets_cap_the_solver_and_solver_model_undoes_it(name):
     assert (run.env.solver_iterations, run.env.ls_iterations) == (4, 8)
 
 
+# what a body's fast SAC preset changes from HalfCheetah's recipe, and nothing else
+FAST_SAC_CHANGES = {
+    "hopper": {
+        "updates_per_step": 64,
+        "batch_size": 1024,
+        "eval_every": 3,
+        "total_steps": 3_072_000,
+    }
+}
+
+
 @pytest.mark.parametrize("env", ["hopper", "halfcheetah", "walker2d", "ant"])
 def test_fast_sac_is_one_recipe_on_every_body(env):
-    """The four fast SAC presets differ only in their environment: 1,024 environments, 4
-    updates of 4,096 per vectorised step (an update-to-data ratio below one), 3-step returns,
-    layer-normalised critics."""
+    """The four fast SAC presets are one recipe: 1,024 environments, 4 updates of 4,096 per
+    vectorised step (an update-to-data ratio below one), 3-step returns, layer-normalised
+    critics; Walker2d and Ant change only the environment, Hopper also makes 64 updates of
+    1,024 (each sample reused 64 times, not 16) over 30 iterations instead of 100."""
     run, fast = configs([f"experiment=fast_sac_{env}"])
     _, base = configs(["experiment=fast_sac_halfcheetah"])
-    assert run.env.name == env and fast == base
-    assert (fast.num_envs, fast.updates_per_step, fast.batch_size, fast.n_step) == (
+    changes = FAST_SAC_CHANGES.get(env, {})
+    assert run.env.name == env and fast == dataclasses.replace(base, **changes)
+    assert (base.num_envs, base.updates_per_step, base.batch_size, base.n_step) == (
         1024,
         4,
         4096,
         3,
     )
-    assert fast.updates_per_step < fast.num_envs and fast.critic_layer_norm
+    assert base.updates_per_step < base.num_envs and base.critic_layer_norm
+    iterations = 30 if env == "hopper" else 100
+    assert fast.total_steps == iterations * fast.log_every
+    reuse = fast.updates_per_step * fast.batch_size / fast.num_envs
+    assert reuse == (64 if env == "hopper" else 16)
 
 
 @pytest.mark.parametrize("env", ["hopper", "halfcheetah"])
