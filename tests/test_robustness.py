@@ -22,9 +22,10 @@ from rlbench.storage import results
 pytestmark = pytest.mark.xdist_group("robustness")
 
 
-def policy_run(root, env_name: str = "hopper", seeds: int = 2) -> str:
+def policy_run(root, env_name: str = "halfcheetah", seeds: int = 2) -> str:
     """A PPO run directory holding its initial policies (a policy need not have learned for its
-    episodes to be compared across settings)."""
+    episodes to be compared across settings). HalfCheetah by default: nothing compared here
+    depends on the body, and its programs compile in about half of Hopper's time."""
     d = os.path.join(str(root), f"ppo_{env_name}")
     os.makedirs(d)
     run_cfg, algo_cfg, _ = cli.build(
@@ -93,8 +94,8 @@ def test_the_record_table_and_figure_hold_every_setting(evaluated):
     assert mass[0.5] != mass[1.0]
     assert json.load(open(os.path.join(d, "robustness.json")))["curves"] == rec["curves"]
     text = open(os.path.join(out, "robustness.md")).read()
-    assert "## actuator_gain" in text and "ppo_hopper" in text
-    assert os.path.getsize(os.path.join(out, "robustness_hopper.png")) > 1000
+    assert "## actuator_gain" in text and "ppo_halfcheetah" in text
+    assert os.path.getsize(os.path.join(out, "robustness_halfcheetah.png")) > 1000
 
 
 def test_bad_input_is_refused_in_one_line(tmp_path, capsys):
