@@ -74,6 +74,49 @@ def test_a_run_leaves_every_output(full_run):
     assert "cpu" in out.stderr and "env steps/s" in out.stderr  # device named, progress shown
 
 
+def tensorboard_scalars(seed_dir: str) -> dict:
+    """{tag: [(step, value)]} of a TensorBoard run directory's event files, read as TFRecords
+    (8-byte length, 4-byte CRC, the Event, 4-byte CRC) without TensorBoard."""
+    import struct
+
+    from tensorboardX.proto.event_pb2 import Event
+
+    out = {}
+    for name in sorted(os.listdir(seed_dir)):
+        data = open(os.path.join(seed_dir, name), "rb").read()
+        at = 0
+        while at < len(data):
+            (length,) = struct.unpack("<Q", data[at : at + 8])
+            event = Event.FromString(data[at + 12 : at + 12 + length])
+            at += 12 + length + 4
+            for v in event.summary.value:
+                out.setdefault(v.tag, []).append((event.step, v.simple_value))
+    return out
+
+
+def test_tensorboard_holds_each_seeds_metrics_at_their_env_steps(full_run):
+    d, _ = full_run
+    m = results.read_metrics(d)
+    for s in range(2):
+        tb = tensorboard_scalars(os.path.join(d, "tb", f"seed_{s}"))
+        steps = [int(x) for x in m["env_steps"][s]]
+        assert [step for step, _ in tb["return_mean"]] == steps
+        np.testing.assert_allclose([v for _, v in tb["return_mean"]], m["return_mean"][s])
+
+
+def test_a_run_without_tensorboardx_writes_no_events(tmp_path, monkeypatch):
+    """tensorboardX is optional at run time: without it the TensorBoard sink takes metrics and
+    closes, writing nothing."""
+    from rlbench.training.sinks import TensorBoard
+
+    monkeypatch.setitem(sys.modules, "tensorboardX", None)
+    monkeypatch.setitem(sys.modules, "tensorboardX.event_file_writer", None)
+    tb = TensorBoard(str(tmp_path), 2)
+    tb.add({"env_steps": np.ones((2, 3)), "return_mean": np.zeros((2, 3))})
+    tb.close()
+    assert not os.path.exists(tmp_path / "tb")
+
+
 def test_the_policy_reads_the_same_from_the_checkpoint(full_run, tmp_path):
     """Without policy.msgpack, evaluation reads the policy from the newest checkpoint, into a
     state known only by its shapes (jax.eval_shape: nothing is compiled or run to read it)."""

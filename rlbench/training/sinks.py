@@ -47,29 +47,53 @@ class Sinks:
 
 
 class TensorBoard:
-    """One TensorBoard run per seed under tb/seed_<i>, x axis = environment steps."""
+    """One TensorBoard run per seed under tb/seed_<i>, x axis = environment steps. Events are
+    written in the training process's own thread, a chunk at a time (tensorboardX's synchronous
+    ``EventsWriter``, not its ``SummaryWriter``, whose background thread and exit hook would
+    each report a full disk again, with a traceback, after the run has said so in one line)."""
 
     def __init__(self, run_dir: str, seeds: int):
         try:
-            from tensorboardX import SummaryWriter
+            from tensorboardX.event_file_writer import EventsWriter
         except ImportError:  # optional at run time; results never depend on it
             self.writers = []
             return
-        self.writers = [
-            SummaryWriter(os.path.join(run_dir, "tb", f"seed_{i}")) for i in range(seeds)
-        ]
+        self.writers = []
+        for i in range(seeds):
+            d = os.path.join(run_dir, "tb", f"seed_{i}")
+            os.makedirs(d, exist_ok=True)
+            self.writers.append(EventsWriter(os.path.join(d, "events")))
 
     def add(self, m: dict):
-        import numpy as np
+        """One chunk's metrics {name: [seeds, iterations]}: a scalar per finite value, at its
+        iteration's environment steps, written through."""
+        if not self.writers:
+            return
+        import time
 
+        import numpy as np
+        from tensorboardX.proto.event_pb2 import Event
+        from tensorboardX.summary import scalar
+
+        now = time.time()
         for s, w in enumerate(self.writers):
             for i in range(np.asarray(m["env_steps"]).shape[1]):
                 step = int(m["env_steps"][s, i])
                 for k, v in m.items():
                     x = float(v[s, i])
                     if np.isfinite(x):
-                        w.add_scalar(k, x, step)
+                        w.write_event(Event(wall_time=now, step=step, summary=scalar(k, x)))
+            w.flush()
 
     def close(self):
+        """Closes every seed's file, then raises the first failure (a full disk) if any: a file
+        whose last flush failed is closed all the same, so nothing retries it at exit."""
+        failed = None
         for w in self.writers:
-            w.close()
+            try:
+                w.close()
+            except OSError as e:
+                failed = failed or e
+        self.writers = []
+        if failed is not None:
+            raise failed
