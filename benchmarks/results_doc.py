@@ -164,7 +164,7 @@ def replaced_section() -> list[str]:
         "a run kept for its curve (stopped runs, a same-card timing reference) or a byte-identical "
         "twin (`determinism_.../deterministic_b` has `deterministic_a`'s digest, which is the "
         "determinism claim). Its Gymnasium column is its replay as recorded. The results folder is "
-        "held to 20 MiB (`tests/test_results.py`) so that a GPU call carries it; "
+        "held to 22 MiB (`tests/test_results.py`) so that a GPU call carries it; "
         "`benchmarks/commit_run.py` copies a run in its committed form.",
         "",
         "### Replaced runs",

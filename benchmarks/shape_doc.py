@@ -28,6 +28,7 @@ def shape_rows() -> list[tuple[str, int, int, list[float]]]:
 
 
 ABLATION = "runs/ppo_hopper_ablation_h200"
+ALONE = "runs/ppo_hopper_shape_h100"  # the same plan's runs to 1M steps, each alone on an H100
 # the one-environment form and the study's GPU form at an earlier commit, beside the ablation
 REFERENCES = ("runs/paper_ppo_hopper_cpu", "studies/paper_10_h100/ppo_hopper")
 CHECKPOINTS = (124_928, 249_856, 499_712, 999_424)  # evaluation steps every run shares
@@ -48,9 +49,11 @@ def _factor(rel: str, cfg: dict) -> str:
 def ablation_rows() -> list[tuple[str, dict, dict, dict[int, list[float]]]]:
     """(run, config, summary, evaluation curve) of the Hopper PPO ablation and its references."""
     dirs = [os.path.join(RESULTS, r) for r in REFERENCES]
-    dirs += sorted(
-        os.path.dirname(p) for p in glob.glob(os.path.join(RESULTS, ABLATION, "*", "summary.json"))
-    )
+    for folder in (ABLATION, ALONE):
+        dirs += sorted(
+            os.path.dirname(p)
+            for p in glob.glob(os.path.join(RESULTS, folder, "*", "summary.json"))
+        )
     out = []
     for d in dirs:
         if os.path.exists(os.path.join(d, "summary.json")):
@@ -148,21 +151,28 @@ def shape_section() -> list[str]:
         "([ppo_hopper_ablation_h200.json](../benchmarks/results/ppo_hopper_ablation_h200.json)); "
         "six of them shared the GPU for most of their training, so their wall-clocks above are "
         "contended. Those that stopped before 1M steps are the plan's to run again; their "
-        "checkpoints were not kept, so they start over.",
+        "checkpoints were not kept, so they start over. The plan's runs made one at a time, "
+        "alone on one H100, are "
+        f"[{ALONE}](../benchmarks/results/{ALONE}/) "
+        "([ppo_hopper_shape_h100.json](../benchmarks/results/ppo_hopper_shape_h100.json)).",
         "",
         "What the runs show: at 256 x 8 none of the three factors moves the return off the others "
         "at any shared step, and the run with the solver cap off, the only 256 x 8 run to reach "
-        "1M steps, ends far below the one-environment form. The rollout shape does: segments of 32 or 64 steps score above every "
-        "8-step run at each step they share (32 and 64 steps do not differ at the first "
-        "evaluation), and the one-environment form, 2,048 steps per segment, above all of them. "
+        "1M steps, ends far below the one-environment form. The rollout shape does: segments of "
+        "32 or 64 steps score above every 8-step run at each step they share (32 and 64 steps do "
+        "not differ at the first evaluation), and 16 environments x 128 steps, run to 1M steps, "
+        "ends where the one-environment form, 2,048 steps per segment, ends: 2,496 ± 791 against "
+        "2,524 ± 792 (its Gymnasium replay 2,414 ± 806 over 5 x 10 episodes). "
         "A segment of 8 steps ends long before GAE's horizon (about 17 steps at gamma 0.99, "
         "lambda 0.95), so nearly every advantage leans on the value function's bootstrap, which "
         "is poorest early in training; both variants bootstrap truncated "
         "segments from V of the last state (`rlbench/core/ops.py`, tested against a NumPy loop). "
-        "Whether a parallel form of 16 or more steps per segment reaches the one-environment "
-        "return at 1M steps is what the plan's remaining runs measure (16 x 128, 8 x 256, and "
-        "64 x 32 and 32 x 64 carried on to 1M); until they have run, the study's GPU presets "
-        "keep 256 x 8, and on Hopper they learn less than the study's one-environment PPO.",
+        "The price is time: 128 steps in sequence per update instead of 8, so the 16 x 128 run "
+        "trained for 971 s (149 s compile) on an H100 alone, where the whole 10-seed study, its "
+        "256 x 8 PPO Hopper among five other runs on the card, took 24.5 min. The study's GPU "
+        "presets keep 256 x 8, and on Hopper they learn less than the study's one-environment "
+        "PPO; `algo.num_envs=16 algo.rollout_steps=128` is the form that keeps its return. "
+        "Still to run to 1M: 8 x 256, 64 x 32 and 32 x 64 (`benchmarks/plans/learning.toml`).",
         "",
         "![return against rollout shape](rollout_shape.png)",
         "",
