@@ -78,6 +78,47 @@ def test_the_model_fits_its_latencies_to_the_runs_it_has_seen():
     assert costs.fit({}, "cpu") == costs.DEFAULTS["cpu"]
 
 
+def test_evaluations_are_counted_and_cost_a_time_limit_of_steps_each():
+    """A run evaluates every eval_every-th iteration and its last; each evaluation is the time
+    limit's worth of vectorised steps, fitted and predicted with the training steps' latency."""
+    run_cfg, cfg = built("algo=ppo", "env=pointmass", "total_steps=20480")  # 10 iterations
+    assert cfg.num_iterations == 10
+    every = {k: dataclasses.replace(cfg, eval_every=k) for k in (1, 3, 5, 20)}
+    assert [costs.evaluations(every[k]) for k in (1, 3, 5, 20)] == [10, 4, 2, 1]
+    assert costs.evaluations(every[3], 7) == 2  # a run stopped at 7 made no final evaluation
+    device = "NVIDIA H100 80GB HBM3"
+    length = run_cfg.env.episode_length
+    u, e = costs.updates_per_iteration(cfg), costs.env_steps_per_iteration(cfg)
+    table = {"runs": {}}
+    for i, (k, n) in enumerate([(1, 10), (5, 10), (3, 7)]):
+        evals = costs.evaluations(every[k], n)
+        table["runs"][str(i)] = {
+            "device": device,
+            "iterations": n,
+            "updates_per_iteration": u,
+            "env_steps_per_iteration": e,
+            "evaluations": evals,
+            "eval_steps": length,
+            "compile_s": 5.0,
+            "run_s": n * u * 3e-4 + (n * e + evals * length) * 2e-3,
+        }
+    p = costs.fit(table, device)
+    np.testing.assert_allclose([p["update"], p["env_step"]], [3e-4, 2e-3], rtol=1e-9)
+    a, b = (costs.predict(run_cfg, every[k], device, table) for k in (1, 20))
+    assert a.source == b.source == "model"
+    np.testing.assert_allclose(a.train_s - b.train_s, 9 * length * 2e-3, rtol=1e-9)
+    # a measured run answers only runs that evaluate as often
+    costs.record(
+        table,
+        run_cfg,
+        every[5],
+        device,
+        {"iterations": 10, "compile_seconds": 1.0, "run_seconds": 2.0},
+    )
+    assert costs.predict(run_cfg, every[5], device, table).source == "measured"
+    assert costs.predict(run_cfg, every[1], device, table).source == "model"
+
+
 def test_the_longest_run_starts_first_and_the_others_yield_the_card(tmp_path):
     """The paper study on an H100 with nothing measured: its SAC runs (a million dependent
     updates) are predicted longest and start first; with critical=priority every other training

@@ -8,8 +8,10 @@ that measurement: its compile seconds, and its seconds per iteration times this 
 the structural model: compile seconds from the table's runs of the same algorithm, else a default,
 and training as its sequential calls times their latency, a training iteration being
 ``updates_per_iteration`` gradient updates after ``env_steps_per_iteration`` vectorised
-environment steps; both latencies are fitted to the table's runs on the device where it has some,
-else the defaults below. A study writes the table where later studies find it
+environment steps, and each of the run's ``evaluations`` a time limit's worth of vectorised
+steps (its episodes stepped together: on a GPU a latency-bound run's evaluations are a cost of
+their own, about 13 s each for Hopper's 1,000 steps on an H200); both latencies are fitted to
+the table's runs on the device where it has some, else the defaults below. A study writes the table where later studies find it
 (``$RLBENCH_COST_TABLE``, else ``~/.cache/rlbench/costs.json``) and a copy beside itself.
 """
 
@@ -31,7 +33,7 @@ DEFAULTS = {
 # options that set no shape and no loop length: runs differing only in them cost the same
 UNSHAPED = ("total_steps", "learning_rate", "alpha_learning_rate", "gamma", "tau", "gae_lambda")
 UNSHAPED += ("clip_eps", "vf_coef", "ent_coef", "init_alpha", "target_entropy", "reward_scale")
-UNSHAPED += ("init_std", "eval_every")
+UNSHAPED += ("init_std",)
 
 
 @dataclasses.dataclass
@@ -65,6 +67,24 @@ def env_steps_per_iteration(cfg) -> int:
     return getattr(cfg, "rollout_steps", 1)
 
 
+def evaluations(cfg, iterations: int | None = None) -> int:
+    """Deterministic evaluations a run makes in its first ``iterations`` (all of them by
+    default): every ``eval_every``-th iteration and the run's last (``training.loop.
+    scan_iterations``); an algorithm without the option evaluates its last only."""
+    total = cfg.num_iterations
+    n = total if iterations is None else iterations
+    every = getattr(cfg, "eval_every", None)
+    if not every:
+        return int(n == total)
+    return n // every + int(n == total and total % every != 0)
+
+
+def _sequential(run_cfg, cfg, iterations: int, evals: int) -> tuple[float, float]:
+    """(updates, vectorised environment steps) a run makes in sequence."""
+    steps = iterations * env_steps_per_iteration(cfg) + evals * run_cfg.env.episode_length
+    return iterations * updates_per_iteration(cfg), steps
+
+
 def fingerprint(run_cfg, algo_cfg, device: str) -> str:
     """What a run's cost depends on: the device, the algorithm, the body and its solver, the
     trials, and every option that sets a shape or a loop length."""
@@ -79,18 +99,27 @@ def _kind(device: str) -> str:
 
 
 def fit(table: dict, device: str) -> dict:
-    """The latencies and compile seconds of ``device``: least squares of seconds per iteration
-    on (updates, env steps) per iteration over the table's runs there (the defaults where it has
-    fewer than two distinct ones)."""
+    """The latencies and compile seconds of ``device``: least squares of training seconds on the
+    (updates, vectorised environment steps) made in sequence over the table's runs there (the
+    defaults where it has fewer than two distinct ones)."""
     import numpy as np
 
     rows = [r for r in table.get("runs", {}).values() if r["device"] == device]
     out = dict(DEFAULTS[_kind(device)])
     if rows:
         out["compile"] = float(np.median([r["compile_s"] for r in rows]))
-    design = np.array([[r["updates_per_iteration"], r["env_steps_per_iteration"]] for r in rows])
+    design = np.array(
+        [
+            [
+                r["iterations"] * r["updates_per_iteration"],
+                r["iterations"] * r["env_steps_per_iteration"]
+                + r.get("evaluations", 0) * r.get("eval_steps", 0),
+            ]
+            for r in rows
+        ]
+    )
     if len(rows) >= 2 and np.linalg.matrix_rank(design) == 2:
-        y = np.array([r["run_s"] / r["iterations"] for r in rows])
+        y = np.array([r["run_s"] for r in rows])
         (update, env_step), *_ = np.linalg.lstsq(design, y, rcond=None)
         if update > 0 and env_step > 0:
             out.update(update=float(update), env_step=float(env_step))
@@ -105,11 +134,8 @@ def predict(run_cfg, algo_cfg, device: str, table: dict) -> Cost:
         per_iteration = known["run_s"] / known["iterations"]
         return Cost(known["compile_s"], per_iteration * iterations, "measured")
     p = fit(table, device)
-    per_iteration = (
-        updates_per_iteration(algo_cfg) * p["update"]
-        + env_steps_per_iteration(algo_cfg) * p["env_step"]
-    )
-    return Cost(p["compile"], per_iteration * iterations, "model")
+    updates, steps = _sequential(run_cfg, algo_cfg, iterations, evaluations(algo_cfg))
+    return Cost(p["compile"], updates * p["update"] + steps * p["env_step"], "model")
 
 
 def record(table: dict, run_cfg, algo_cfg, device: str, summary: dict) -> None:
@@ -123,6 +149,8 @@ def record(table: dict, run_cfg, algo_cfg, device: str, summary: dict) -> None:
         "iterations": summary["iterations"],
         "updates_per_iteration": updates_per_iteration(algo_cfg),
         "env_steps_per_iteration": env_steps_per_iteration(algo_cfg),
+        "evaluations": evaluations(algo_cfg, summary["iterations"]),
+        "eval_steps": run_cfg.env.episode_length,
         "compile_s": summary["compile_seconds"],
         "run_s": summary["run_seconds"],
     }
