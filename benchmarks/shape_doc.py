@@ -154,7 +154,10 @@ def shape_section() -> list[str]:
         "checkpoints were not kept, so they start over. The plan's runs made one at a time, "
         "alone on one H100, are "
         f"[{ALONE}](../benchmarks/results/{ALONE}/) "
-        "([ppo_hopper_shape_h100.json](../benchmarks/results/ppo_hopper_shape_h100.json)).",
+        "([ppo_hopper_shape_h100.json](../benchmarks/results/ppo_hopper_shape_h100.json); its "
+        "\"stopped or failed\" is the call's deadline arriving in the run's last chunk, which "
+        "the run finished: its summary.json says complete, and drive.py now records such a step "
+        "as complete).",
         "",
         "What the runs show: at 256 x 8 none of the three factors moves the return off the others "
         "at any shared step, and the run with the solver cap off, the only 256 x 8 run to reach "

@@ -92,6 +92,25 @@ def test_a_timeout_kills_the_whole_process_group(tmp_path):
     assert _group_gone(out.pid)  # the grandchild too
 
 
+def test_a_job_that_finishes_its_work_after_its_budget_s_sigterm_is_done(tmp_path):
+    """A run told to stop at its budget ends its chunk in flight; where that chunk was its last,
+    the job is done (and what waits on it runs), not timed out."""
+    code = (
+        "import signal, time\n"
+        "signal.signal(signal.SIGTERM, lambda *a: None)\n"
+        "time.sleep(2.0)"  # the last chunk, still running when the budget ends
+    )
+    j = job("last_chunk", code, tmp_path, timeout=0.5, grace=30.0)
+    after = job("after", "pass", tmp_path, after=("last_chunk",))
+    out = jobs.Scheduler({"device": [{}]}, echo=lambda _: None).run([j, after])
+    assert out["last_chunk"].status == "done" and out["last_chunk"].returncode == 0
+    assert out["after"].status == "done"
+    stuck = jobs.Job("stuck", [PY, "-c", HANGS], timeout=0.5, grace=1.0)
+    assert jobs.Scheduler({"device": [{}]}, echo=lambda _: None).run([stuck])["stuck"].status == (
+        "timed out"
+    )
+
+
 def test_a_stop_ends_every_job_within_its_grace(tmp_path):
     sched = jobs.Scheduler({"device": [{}, {}]}, echo=lambda _: None)
     started = []

@@ -254,10 +254,10 @@ class Scheduler:
             del self.running[name]
             self.free[r.job.pool].append(r.slot["slot"])
             self.free[r.job.pool].sort()
-            if r.timed_out:
-                status = "timed out"
-            elif code == 0 and r.job.done():
+            if code == 0 and r.job.done():  # also where its budget's SIGTERM came in its last chunk
                 status = "done"
+            elif r.timed_out:
+                status = "timed out"
             elif r.term_at is not None or self.stopping is not None:
                 status = "stopped"
             else:
