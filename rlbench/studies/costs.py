@@ -11,8 +11,9 @@ and training as its sequential calls times their latency, a training iteration b
 environment steps, and each of the run's ``evaluations`` a time limit's worth of vectorised
 steps (its episodes stepped together: on a GPU a latency-bound run's evaluations are a cost of
 their own, about 13 s each for Hopper's 1,000 steps on an H200); both latencies are fitted to
-the table's runs on the device where it has some, else the defaults below. A study writes the table where later studies find it
-(``$RLBENCH_COST_TABLE``, else ``~/.cache/rlbench/costs.json``) and a copy beside itself.
+the table's runs on the device where it has some, else the defaults below. A study writes the
+table where later studies find it (``$RLBENCH_COST_TABLE``, else ``~/.cache/rlbench/costs.json``)
+and a copy beside itself.
 """
 
 from __future__ import annotations
@@ -79,10 +80,26 @@ def evaluations(cfg, iterations: int | None = None) -> int:
     return n // every + int(n == total and total % every != 0)
 
 
-def _sequential(run_cfg, cfg, iterations: int, evals: int) -> tuple[float, float]:
-    """(updates, vectorised environment steps) a run makes in sequence."""
-    steps = iterations * env_steps_per_iteration(cfg) + evals * run_cfg.env.episode_length
-    return iterations * updates_per_iteration(cfg), steps
+def _shape(run_cfg, cfg, iterations: int) -> dict:
+    """What the structural model needs of a run of ``iterations`` iterations (a table row's
+    fields): its calls per iteration and its evaluations with their steps."""
+    return {
+        "iterations": iterations,
+        "updates_per_iteration": updates_per_iteration(cfg),
+        "env_steps_per_iteration": env_steps_per_iteration(cfg),
+        "evaluations": evaluations(cfg, iterations),
+        "eval_steps": run_cfg.env.episode_length,
+    }
+
+
+def _sequential(row: dict) -> tuple[int, int]:
+    """(updates, vectorised environment steps) a run makes in sequence, from its ``_shape``
+    (a table row made before evaluations were recorded counts none)."""
+    n = row["iterations"]
+    steps = n * row["env_steps_per_iteration"] + row.get("evaluations", 0) * row.get(
+        "eval_steps", 0
+    )
+    return n * row["updates_per_iteration"], steps
 
 
 def fingerprint(run_cfg, algo_cfg, device: str) -> str:
@@ -108,16 +125,7 @@ def fit(table: dict, device: str) -> dict:
     out = dict(DEFAULTS[_kind(device)])
     if rows:
         out["compile"] = float(np.median([r["compile_s"] for r in rows]))
-    design = np.array(
-        [
-            [
-                r["iterations"] * r["updates_per_iteration"],
-                r["iterations"] * r["env_steps_per_iteration"]
-                + r.get("evaluations", 0) * r.get("eval_steps", 0),
-            ]
-            for r in rows
-        ]
-    )
+    design = np.array([_sequential(r) for r in rows])
     if len(rows) >= 2 and np.linalg.matrix_rank(design) == 2:
         y = np.array([r["run_s"] for r in rows])
         (update, env_step), *_ = np.linalg.lstsq(design, y, rcond=None)
@@ -134,7 +142,7 @@ def predict(run_cfg, algo_cfg, device: str, table: dict) -> Cost:
         per_iteration = known["run_s"] / known["iterations"]
         return Cost(known["compile_s"], per_iteration * iterations, "measured")
     p = fit(table, device)
-    updates, steps = _sequential(run_cfg, algo_cfg, iterations, evaluations(algo_cfg))
+    updates, steps = _sequential(_shape(run_cfg, algo_cfg, iterations))
     return Cost(p["compile"], updates * p["update"] + steps * p["env_step"], "model")
 
 
@@ -146,11 +154,7 @@ def record(table: dict, run_cfg, algo_cfg, device: str, summary: dict) -> None:
         "device": device,
         "algo": run_cfg.algo,
         "env": run_cfg.env.name,
-        "iterations": summary["iterations"],
-        "updates_per_iteration": updates_per_iteration(algo_cfg),
-        "env_steps_per_iteration": env_steps_per_iteration(algo_cfg),
-        "evaluations": evaluations(algo_cfg, summary["iterations"]),
-        "eval_steps": run_cfg.env.episode_length,
+        **_shape(run_cfg, algo_cfg, summary["iterations"]),
         "compile_s": summary["compile_seconds"],
         "run_s": summary["run_seconds"],
     }
