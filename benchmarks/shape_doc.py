@@ -133,8 +133,28 @@ def _label(rel: str, cfg: dict) -> str:
     return name + extra
 
 
+def _long_segments() -> dict:
+    """The 16 x 128 run to 1M steps beside the one-environment form: the prose's numbers."""
+    d = os.path.join(RESULTS, ALONE, "16x128_capped")
+    s, one = (
+        _read(os.path.join(d, "summary.json")),
+        _read(os.path.join(RESULTS, REFERENCES[0], "summary.json")),
+    )
+    g = _read(os.path.join(d, "gymnasium_eval.json"))
+    return {
+        "final": _pm(s["final_return_mean"], s["final_return_std"]),
+        "one": _pm(one["final_return_mean"], one["final_return_std"]),
+        "gym": _pm(g["gymnasium_mean"], g["gymnasium_std"]),
+        "episodes": f"{s['seeds']} x {g['episodes']}",
+        "train": f"{s['run_seconds']:,.0f}",
+        "compile": f"{s['compile_seconds']:,.0f}",
+    }
+
+
 def shape_section() -> list[str]:
     import numpy as np
+
+    long = _long_segments()
 
     lines = [
         "## PPO's rollout shape on Hopper",
@@ -164,14 +184,16 @@ def shape_section() -> list[str]:
         "1M steps, ends far below the one-environment form. The rollout shape does: segments of "
         "32 or 64 steps score above every 8-step run at each step they share (32 and 64 steps do "
         "not differ at the first evaluation), and 16 environments x 128 steps, run to 1M steps, "
-        "ends where the one-environment form, 2,048 steps per segment, ends: 2,496 ± 791 against "
-        "2,524 ± 792 (its Gymnasium replay 2,414 ± 806 over 5 x 10 episodes). "
+        "ends where the one-environment form, 2,048 steps per segment, ends: "
+        f"{long['final']} against {long['one']} (its Gymnasium replay {long['gym']} over "
+        f"{long['episodes']} episodes). "
         "A segment of 8 steps ends long before GAE's horizon (about 17 steps at gamma 0.99, "
         "lambda 0.95), so nearly every advantage leans on the value function's bootstrap, which "
         "is poorest early in training; both variants bootstrap truncated "
         "segments from V of the last state (`rlbench/core/ops.py`, tested against a NumPy loop). "
         "The price is time: 128 steps in sequence per update instead of 8, so the 16 x 128 run "
-        "trained for 971 s (149 s compile) on an H100 alone, where the whole 10-seed study, its "
+        f"trained for {long['train']} s ({long['compile']} s compile) on an H100 alone, where "
+        "the whole 10-seed study, its "
         "256 x 8 PPO Hopper among five other runs on the card, took 24.5 min. The study's GPU "
         "presets keep 256 x 8, and on Hopper they learn less than the study's one-environment "
         "PPO; `algo.num_envs=16 algo.rollout_steps=128` is the form that keeps its return. "
