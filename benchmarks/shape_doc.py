@@ -76,7 +76,8 @@ def _mean_ci(values: list[float]) -> tuple[float, float, float]:
 def shape_figure(path: str) -> None:
     """docs/rollout_shape.png: the study PPO's return on Hopper against how its 2,048 samples per
     update are collected, at the first evaluation every run reached (mean over seeds with its 95%
-    bootstrap interval, and each seed), and each run's evaluation curve (mean over seeds)."""
+    bootstrap interval, and each seed), and the evaluation curve (mean over seeds) of each form
+    run to 1M steps."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -89,13 +90,6 @@ def shape_figure(path: str) -> None:
     at = CHECKPOINTS[0]
     ticks = []
     for rel, cfg, _, curve in rows:
-        steps = sorted(curve)
-        right.plot(
-            steps,
-            [sum(curve[k]) / len(curve[k]) for k in steps],
-            marker=".",
-            label=_label(rel, cfg),
-        )
         seeds = curve.get(at, [])
         if not seeds:
             continue
@@ -106,12 +100,17 @@ def shape_figure(path: str) -> None:
             [i], [mean], yerr=[[mean - lo], [hi - mean]], fmt="o", color="tab:blue", capsize=4
         )
         left.scatter([i] * len(seeds), seeds, color="tab:gray", alpha=0.5, s=12)
+    for rel, cfg, _, _ in long_rows():
+        curve = eval_curve(os.path.join(RESULTS, rel))
+        steps = sorted(curve)
+        mean = [sum(curve[k]) / len(curve[k]) for k in steps]
+        right.plot(steps, mean, marker=".", label=_label(rel, cfg))
     left.set_xticks(range(len(ticks)), ticks, rotation=35, ha="right", fontsize=7)
     left.set_ylabel(f"evaluation return at {at:,} steps")
     left.set_title("Return against rollout shape (95% interval)", fontsize=9)
     right.set_xlabel("environment steps per seed")
     right.set_ylabel("evaluation return (mean over seeds)")
-    right.set_title("Learning curves", fontsize=9)
+    right.set_title("Learning curves of the forms run to 1M steps", fontsize=9)
     right.legend(fontsize=6)
     for ax in (left, right):
         ax.grid(alpha=0.3)
@@ -124,37 +123,98 @@ def _label(rel: str, cfg: dict) -> str:
     a = cfg["algo"]
     name = f"{a['num_envs']} x {a['rollout_steps']}"
     if rel in REFERENCES:
-        return name + (" (CPU)" if a["num_envs"] == 1 else " (earlier)")
+        return name + (" (CPU)" if a["num_envs"] == 1 else " (study)")
     extra = {"model": " model solver"}.get(_solver(cfg), "")
     if a.get("stagger_starts"):
         extra += " staggered"
     if a.get("advantage_norm_over", "minibatch") == "batch":
         extra += " batch-norm adv"
-    return name + extra
+    return name + extra + (" (H100 alone)" if rel.startswith(ALONE) else " (H200)")
 
 
-def _long_segments() -> dict:
-    """The 16 x 128 run to 1M steps beside the one-environment form: the prose's numbers."""
-    d = os.path.join(RESULTS, ALONE, "16x128_capped")
-    s, one = (
-        _read(os.path.join(d, "summary.json")),
-        _read(os.path.join(RESULTS, REFERENCES[0], "summary.json")),
+def long_rows() -> list[tuple[str, dict, dict, dict | None]]:
+    """(run, config, summary, Gymnasium replay) of every form run to 1M steps: the
+    one-environment form, the study's GPU form and the runs made alone on an H100, by segment
+    length (the prose and the 1M table read these)."""
+    dirs = [os.path.join(RESULTS, r) for r in REFERENCES]
+    dirs += [
+        os.path.dirname(p) for p in glob.glob(os.path.join(RESULTS, ALONE, "*", "summary.json"))
+    ]
+    out = []
+    for d in dirs:
+        g = os.path.join(d, "gymnasium_eval.json")
+        row = (os.path.relpath(d, RESULTS), _config(d), _read(os.path.join(d, "summary.json")))
+        out.append((*row, _read(g) if os.path.exists(g) else None))
+    return sorted(out, key=lambda r: r[1]["algo"]["rollout_steps"])
+
+
+def _long_table(rows) -> list[str]:
+    """Each 1M-step form: its final return with the 95% interval of the mean, its Gymnasium
+    replay, and its compile and training seconds on the card named."""
+    lines = [
+        "| run | form | seeds | final return | 95% interval | Gymnasium (within 10%) | card "
+        "| compile + train, s |",
+        "|---|---|---:|---:|---|---:|---|---:|",
+    ]
+    for rel, cfg, s, g in rows:
+        mean, lo, hi = _mean_ci(s["final_return_per_seed"])
+        gym = ""
+        if g:
+            within = g["within_tolerance_per_seed"]
+            gym = f"{_pm(g['gymnasium_mean'], g['gymnasium_std'])} ({sum(within)}/{len(within)})"
+        lines.append(
+            f"| [{rel}](../benchmarks/results/{rel}/) | {_form(cfg)} | {s['seeds']} "
+            f"| {_pm(s['final_return_mean'], s['final_return_std'])} | {lo:,.0f} to {hi:,.0f} "
+            f"| {gym} | {s['device']['device_kind']} "
+            f"| {s['compile_seconds']:,.0f} + {s['run_seconds']:,.0f} |"
+        )
+    return lines
+
+
+def _long_prose(rows) -> str:
+    """What the 1M-step forms show, its numbers read from the runs."""
+    by_form = {_form(cfg): s for _, cfg, s, _ in rows}
+    one, study = (by_form["1 x 2048"], by_form["256 x 8"])
+    alone = [(f, s) for f, s in by_form.items() if f not in ("1 x 2048", "256 x 8")]
+    ends = ", ".join(f"{f} {_pm(s['final_return_mean'], s['final_return_std'])}" for f, s in alone)
+    times = ", ".join(f"{f} {s['run_seconds']:,.0f} s" for f, s in alone)
+    low, high = _mean_ci(one["final_return_per_seed"])[1:]
+    below = [
+        f for f, s in alone + [("256 x 8", study)] if _mean_ci(s["final_return_per_seed"])[2] < low
+    ]
+    near = [
+        (f, s)
+        for f, s in alone
+        if abs(s["final_return_mean"] / one["final_return_mean"] - 1) <= 0.1
+    ]
+    cheapest = min(near, key=lambda fs: fs[1]["run_seconds"]) if near else None
+    keeps = (
+        f"Within 10% of the one-environment mean end {' and '.join(f for f, _ in near)}; the "
+        f"cheaper, {cheapest[0]} (`algo.num_envs={cheapest[0].split(' x ')[0]} "
+        f"algo.rollout_steps={cheapest[0].split(' x ')[1]}`), is the form that keeps the study's "
+        "PPO what it is on Hopper. "
+        if cheapest
+        else ""
     )
-    g = _read(os.path.join(d, "gymnasium_eval.json"))
-    return {
-        "final": _pm(s["final_return_mean"], s["final_return_std"]),
-        "one": _pm(one["final_return_mean"], one["final_return_std"]),
-        "gym": _pm(g["gymnasium_mean"], g["gymnasium_std"]),
-        "episodes": f"{s['seeds']} x {g['episodes']}",
-        "train": f"{s['run_seconds']:,.0f}",
-        "compile": f"{s['compile_seconds']:,.0f}",
-    }
+    return (
+        f"Every form run to 1M steps is in the table below: {len(alone)} made one at a time "
+        "alone on an H100, the study's 256 x 8 (its seconds contended: five other runs shared the card) "
+        "and the one-environment form on the CPU. The return rises with the segment's length: "
+        "the study's 256 x 8 ends at "
+        f"{_pm(study['final_return_mean'], study['final_return_std'])}, then {ends}, against the "
+        f"one-environment form's {_pm(one['final_return_mean'], one['final_return_std'])} "
+        f"(95% interval {low:,.0f} to {high:,.0f}). With 5 seeds an interval sets apart from it "
+        f"only {' and '.join(below) or 'none'}. {keeps}The price is time, the steps made in "
+        f"sequence per update: training took {times}, where the whole 10-seed study, its "
+        "256 x 8 PPO Hopper among five other runs on the card, took 24.5 min. The study's GPU "
+        "presets keep 256 x 8, the form its committed studies ran."
+    )
 
 
 def shape_section() -> list[str]:
     import numpy as np
 
-    long = _long_segments()
+    long = long_rows()
 
     lines = [
         "## PPO's rollout shape on Hopper",
@@ -174,30 +234,23 @@ def shape_section() -> list[str]:
         "checkpoints were not kept, so they start over. The plan's runs made one at a time, "
         "alone on one H100, are "
         f"[{ALONE}](../benchmarks/results/{ALONE}/) "
-        "([ppo_hopper_shape_h100.json](../benchmarks/results/ppo_hopper_shape_h100.json); its "
-        "\"stopped or failed\" is the call's deadline arriving in the run's last chunk, which "
-        "the run finished: its summary.json says complete, and drive.py now records such a step "
-        "as complete).",
+        "([ppo_hopper_shape_h100.json](../benchmarks/results/ppo_hopper_shape_h100.json), 16 x "
+        "128, whose \"stopped or failed\" is the call's deadline arriving in the run's last "
+        "chunk, which the run finished: its summary.json says complete, and drive.py now records "
+        "such a step as complete; [ppo_hopper_shape_64x32_32x64_h100.json]"
+        "(../benchmarks/results/ppo_hopper_shape_64x32_32x64_h100.json), 64 x 32 and 32 x 64).",
         "",
         "What the runs show: at 256 x 8 none of the three factors moves the return off the others "
-        "at any shared step, and the run with the solver cap off, the only 256 x 8 run to reach "
-        "1M steps, ends far below the one-environment form. The rollout shape does: segments of "
-        "32 or 64 steps score above every 8-step run at each step they share (32 and 64 steps do "
-        "not differ at the first evaluation), and 16 environments x 128 steps, run to 1M steps, "
-        "ends where the one-environment form, 2,048 steps per segment, ends: "
-        f"{long['final']} against {long['one']} (its Gymnasium replay {long['gym']} over "
-        f"{long['episodes']} episodes). "
-        "A segment of 8 steps ends long before GAE's horizon (about 17 steps at gamma 0.99, "
+        "at any shared step, and the run with the solver cap off, the only 256 x 8 run of the "
+        "ablation to reach 1M steps, ends far below the one-environment form. The rollout shape "
+        "does. A segment of 8 steps ends long before GAE's horizon (about 17 steps at gamma 0.99, "
         "lambda 0.95), so nearly every advantage leans on the value function's bootstrap, which "
         "is poorest early in training; both variants bootstrap truncated "
-        "segments from V of the last state (`rlbench/core/ops.py`, tested against a NumPy loop). "
-        "The price is time: 128 steps in sequence per update instead of 8, so the 16 x 128 run "
-        f"trained for {long['train']} s ({long['compile']} s compile) on an H100 alone, where "
-        "the whole 10-seed study, its "
-        "256 x 8 PPO Hopper among five other runs on the card, took 24.5 min. The study's GPU "
-        "presets keep 256 x 8, and on Hopper they learn less than the study's one-environment "
-        "PPO; `algo.num_envs=16 algo.rollout_steps=128` is the form that keeps its return. "
-        "Still to run to 1M: 8 x 256, 64 x 32 and 32 x 64 (`benchmarks/plans/learning.toml`).",
+        "segments from V of the last state (`rlbench/core/ops.py`, tested against a NumPy loop).",
+        "",
+        _long_prose(long),
+        "",
+        *_long_table(long),
         "",
         "![return against rollout shape](rollout_shape.png)",
         "",
