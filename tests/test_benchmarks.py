@@ -273,3 +273,14 @@ def test_init_under_load_small(tmp_path):
     assert rows[0]["openblas_threads"] == os.environ.get("OPENBLAS_NUM_THREADS", "1")
     bad = _run([script, "--variants", "rlbench,nope"], tmp_path, check=False)
     assert bad.returncode == 2 and "--variants: nope; allowed: rlbench," in bad.stderr
+
+
+def test_compile_time_variants_are_named_flags():
+    from benchmarks import compile_time
+
+    assert compile_time.parse_variants("default:;a0:--xla_gpu_autotune_level=0") == [
+        ("default", ""),
+        ("a0", "--xla_gpu_autotune_level=0"),
+    ]
+    with pytest.raises(SystemExit, match="--variants: 'nocolon' is not name:flags"):
+        compile_time.parse_variants("nocolon")

@@ -164,6 +164,11 @@ def test_pools_on_a_cpu_and_on_a_gpu_with_and_without_mps(monkeypatch):
     slots, where = steps.pools(plan, None, [])
     assert len(slots["device"]) == 1 and where == "1 at a time on the CPU"
     assert all(s == {"JAX_PLATFORMS": "cpu"} for s in slots["host"])
+    # on a CPU, as many checks and videos at once as runs trained at once (the quick study's 2)
+    monkeypatch.setattr(steps.os, "cpu_count", lambda: 2)
+    slots, _ = steps.pools(Plan("p", 2, 2, None, True, runs, per_device=2), None, [])
+    assert len(slots["device"]) == 2 and len(slots["host"]) == 2
+    assert len(steps.pools(plan, None, [])[0]["host"]) == 1
     gpu = [{"index": 3, "name": "NVIDIA H100", "memory_mib": "81559"}]
     slots, where = steps.pools(plan, {"CUDA_MPS_PIPE_DIRECTORY": "/p"}, gpu)
     assert len(slots["device"]) == 6 and "under CUDA MPS" in where

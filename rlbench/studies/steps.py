@@ -32,10 +32,13 @@ def pools(plan: Plan, mps_env: dict | None, gpus: list[dict]) -> tuple[dict, str
     """The scheduler's slots: ``device`` (training runs) and ``host`` (checks, videos, report),
     each slot an environment overlay; and a line saying where runs train."""
     host = max(1, (os.cpu_count() or 2) // 4)
-    host_pool = [{"JAX_PLATFORMS": "cpu"}] * host
     if not gpus:
+        # the runs train on these cores too: once they are done, as many checks and videos as
+        # runs trained side by side (they are lighter than a compile), so none waits for another
         per = plan.per_device or 1
+        host_pool = [{"JAX_PLATFORMS": "cpu"}] * max(host, per)
         return {"device": [{}] * per, "host": host_pool}, f"{per} at a time on the CPU"
+    host_pool = [{"JAX_PLATFORMS": "cpu"}] * host
     if mps_env is None:  # time-sliced processes lose to one at a time (docs/performance.md)
         per = 1
     else:

@@ -1,0 +1,103 @@
+"""Seconds a run spends compiling before it trains, per preset and per XLA flag variant: its
+initialisation and its training chunk, built exactly as ``python -m rlbench.run`` builds them
+(``rlbench.training.programs``), each in a fresh process with the compilation cache off, so
+every number is a cold compile on this machine. Results: benchmarks/results/compile_<card>.json.
+
+  python benchmarks/compile_time.py --small                               # CPU check (CI)
+  python benchmarks/compile_time.py --presets paper_sac_halfcheetah \\
+      --variants "default:;autotune0:--xla_gpu_autotune_level=0" --out /tmp/out/compile.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+SMALL = ["algo=sac", "env=pointmass", "seeds=2"]
+
+
+def parse_variants(text: str) -> list[tuple[str, str]]:
+    """``"name:FLAGS;name2:FLAGS"`` -> [(name, XLA flags)], refused in one line when malformed."""
+    out = []
+    for part in filter(None, text.split(";")):
+        name, sep, flags = part.partition(":")
+        if not sep or not name:
+            raise SystemExit(f"compile_time.py: --variants: {part!r} is not name:flags")
+        out.append((name, flags))
+    return out
+
+
+def child(overrides: list[str]) -> dict:
+    """One configuration's compiles in this process: the initialisation (traced, compiled and
+    run once) and the chunk of ``chunk_iterations`` (traced, lowered and compiled)."""
+    import jax
+
+    jax.config.update("jax_enable_compilation_cache", False)
+    from benchmarks.common import compose
+    from rlbench.training import driver, programs
+
+    run_cfg, algo_cfg = compose(overrides)
+    p = programs.Programs.of(run_cfg, algo_cfg)
+    t0 = time.perf_counter()
+    state = jax.block_until_ready(p.init())
+    init_s = time.perf_counter() - t0
+    n = run_cfg.chunk_iterations or driver.auto_chunk(algo_cfg.num_iterations)
+    chunk_s = p.compile_chunk(n, state)
+    return {"init_s": init_s, "chunk_s": chunk_s, "chunk_iterations": n}
+
+
+def measure(preset: str, extra: list[str], name: str, flags: str) -> dict:
+    """``child`` in a fresh process under XLA_FLAGS=``flags``; -> its row."""
+    overrides = [f"experiment={preset}", *extra]
+    env = {**os.environ, "XLA_FLAGS": flags, "PYTHONPATH": ROOT}
+    cmd = [sys.executable, os.path.abspath(__file__), "--child", json.dumps(overrides)]
+    t0 = time.perf_counter()
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise SystemExit(f"compile_time.py: {preset} ({name}) failed:\n{out.stderr[-2000:]}")
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    row = {"preset": preset, "variant": name, "xla_flags": flags, **found}
+    row["compile_s"] = found["init_s"] + found["chunk_s"]
+    row["process_s"] = time.perf_counter() - t0
+    return row
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--presets", default="paper_sac_halfcheetah")
+    p.add_argument("--variants", default="default:")
+    p.add_argument("--small", action="store_true", help="tiny SAC on the probe task (CPU, CI)")
+    p.add_argument("--out", default=None)
+    p.add_argument("--child", default=None, help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.child is not None:
+        print(json.dumps(child(json.loads(args.child))))
+        return None
+    from benchmarks.common import environment_record, print_table
+    from rlbench.storage.results import write_json
+
+    variants = parse_variants(args.variants)
+    presets = args.presets.split(",")
+    extra = SMALL if args.small else []
+    if args.small:
+        presets = ["quick"]
+    record = {**environment_record(sys.argv), "rows": []}
+    card = record["device"].replace(" ", "_").lower()
+    out = args.out or os.path.join(ROOT, "benchmarks", "results", f"compile_{card}.json")
+    for preset in presets:
+        for name, flags in variants:
+            record["rows"].append(measure(preset, extra, name, flags))
+            write_json(out, record)  # a stopped call keeps the rows measured so far
+    print_table(record["rows"], ["preset", "variant", "init_s", "chunk_s", "compile_s"])
+    return record
+
+
+if __name__ == "__main__":
+    main()
