@@ -1,7 +1,8 @@
 """Seconds a run spends compiling before it trains, per preset and per XLA flag variant: its
 initialisation and its training chunk, built exactly as ``python -m rlbench.run`` builds them
 (``rlbench.training.programs``), each in a fresh process with the compilation cache off, so
-every number is a cold compile on this machine. Results: benchmarks/results/compile_<card>.json.
+every number is a cold compile on this machine. Rows are added to ``--out`` (default
+benchmarks/results/compile_<card>.json).
 
   python benchmarks/compile_time.py --small                               # CPU check (CI)
   python benchmarks/compile_time.py --presets paper_sac_halfcheetah \\
@@ -88,9 +89,20 @@ def main(argv=None):
     extra = SMALL if args.small else []
     if args.small:
         presets = ["quick"]
-    record = {**environment_record(sys.argv), "rows": []}
-    card = record["device"].replace(" ", "_").lower()
+    from benchmarks.common import compose
+    from rlbench.config.hydra import CommandLineError
+
+    for preset in presets:  # every configuration checked before anything compiles
+        try:
+            compose([f"experiment={preset}", *extra])
+        except CommandLineError as e:
+            raise SystemExit(f"compile_time.py: --presets {preset}: {e}") from None
+    env = environment_record(sys.argv)
+    card = env["device"].replace(" ", "_").lower()
     out = args.out or os.path.join(ROOT, "benchmarks", "results", f"compile_{card}.json")
+    # rows of earlier calls to the same file are kept (a plan's steps add to one record)
+    record = json.load(open(out)) if os.path.exists(out) else {"rows": []}
+    record.update(env)
     for preset in presets:
         for name, flags in variants:
             record["rows"].append(measure(preset, extra, name, flags))

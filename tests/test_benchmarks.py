@@ -108,6 +108,7 @@ def test_driver_refuses_a_bad_plan_naming_the_step(tmp_path):
         "fast_sac_hopper",
         "sweep_cost",
         "critical",
+        "compile",
     ],
 )
 def test_every_plan_composes(plan):
@@ -284,3 +285,5 @@ def test_compile_time_variants_are_named_flags():
     ]
     with pytest.raises(SystemExit, match="--variants: 'nocolon' is not name:flags"):
         compile_time.parse_variants("nocolon")
+    with pytest.raises(SystemExit, match="--presets nope: "):
+        compile_time.main(["--presets", "nope", "--out", "/nonexistent/compile.json"])
