@@ -121,22 +121,39 @@ def test_seeds_played_in_worker_processes_score_the_same(hopper_run):
     np.testing.assert_array_equal(first["qpos"], first2["qpos"])
 
 
-def test_ctrl_c_ends_an_evaluation_at_once(hopper_run):
+def test_ctrl_c_ends_an_evaluation_at_once(hopper_run, tmp_path):
     """rlbench.evaluate stops within seconds of Ctrl-C in the middle of its Gymnasium episodes,
-    with status 130 and one line."""
+    with status 130 and one line. (The MJX returns come from a summary, as in a study's check,
+    so that the episodes start as soon as the policy is loaded.)"""
+    import queue
+    import shutil
     import signal
     import subprocess
     import sys
+    import threading
     import time
 
+    run_dir = str(tmp_path / "run")
+    shutil.copytree(hopper_run[0], run_dir)
+    summary = {"algo": "ppo", "env": "hopper", "seeds": 2, "final_return_per_seed": [1.0, 1.0]}
+    results.write_json(os.path.join(run_dir, "summary.json"), {**summary, "final_return_mean": 1.0})
     env = {**os.environ, "JAX_PLATFORMS": "cpu", "PYTHONUNBUFFERED": "1"}
-    cmd = [sys.executable, "-m", "rlbench.evaluate", hopper_run[0], "--gymnasium"]
+    cmd = [sys.executable, "-m", "rlbench.evaluate", run_dir, "--gymnasium", "--mjx-from-summary"]
     p = subprocess.Popen(cmd + ["--episodes", "500"], env=env, stderr=subprocess.PIPE, text=True)
-    time.sleep(12)  # imports, the policy, the first episodes: well inside its work
+    lines: queue.Queue = queue.Queue()
+    reader = threading.Thread(target=lambda: [lines.put(x) for x in p.stderr], daemon=True)
+    reader.start()
+    seen = []
+    while not any("Gymnasium: 500 episodes per seed" in x for x in seen):
+        seen.append(lines.get(timeout=120))
+    time.sleep(1)  # into the first seed's episodes (500 of them take far longer)
     assert p.poll() is None
     t0 = time.time()
     p.send_signal(signal.SIGINT)
     code = p.wait(timeout=30)
-    err = p.stderr.read()
+    reader.join(timeout=10)  # the rest of its output
+    while not lines.empty():
+        seen.append(lines.get())
+    err = "".join(seen)
     assert code == 130 and time.time() - t0 < 10 and "interrupted" in err, err[-2000:]
-    assert "Traceback" not in err
+    assert "Traceback" not in err and "seed 1/2" not in err

@@ -217,6 +217,7 @@ def gymnasium_check(run: LoadedRun, episodes: int, seed: int, say=print, mjx=Non
     if mjx is None:
         say(f"MJX: {episodes} episodes per seed ...")
         mjx = mjx_returns(run, episodes, seed)
+    say(f"Gymnasium: {episodes} episodes per seed ...")
     gym_, lengths, first = gymnasium_returns(run, episodes, seed, say, workers)
     report = {
         "episodes": episodes,
