@@ -57,7 +57,8 @@ def child(overrides: list[str]) -> dict:
 def measure(preset: str, extra: list[str], name: str, flags: str) -> dict:
     """``child`` in a fresh process under XLA_FLAGS=``flags``; -> its row."""
     overrides = [f"experiment={preset}", *extra]
-    env = {**os.environ, "XLA_FLAGS": flags, "PYTHONPATH": ROOT}
+    path = os.pathsep.join(filter(None, [ROOT, os.environ.get("PYTHONPATH")]))
+    env = {**os.environ, "XLA_FLAGS": flags, "PYTHONPATH": path}
     cmd = [sys.executable, os.path.abspath(__file__), "--child", json.dumps(overrides)]
     t0 = time.perf_counter()
     out = subprocess.run(cmd, env=env, capture_output=True, text=True)
