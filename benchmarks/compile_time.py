@@ -82,7 +82,8 @@ def main(argv=None):
     if args.child is not None:
         print(json.dumps(child(json.loads(args.child))))
         return None
-    from benchmarks.common import environment_record, print_table
+    from benchmarks.common import compose, environment_record, print_table
+    from rlbench.config.hydra import CommandLineError
     from rlbench.storage.results import write_json
 
     variants = parse_variants(args.variants)
@@ -90,9 +91,6 @@ def main(argv=None):
     extra = SMALL if args.small else []
     if args.small:
         presets = ["quick"]
-    from benchmarks.common import compose
-    from rlbench.config.hydra import CommandLineError
-
     for preset in presets:  # every configuration checked before anything compiles
         try:
             compose([f"experiment={preset}", *extra])
