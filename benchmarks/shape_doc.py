@@ -187,6 +187,11 @@ def _long_prose(rows) -> str:
         for f, s in alone
         if abs(s["final_return_mean"] / one["final_return_mean"] - 1) <= 0.1
     ]
+    apart = (
+        f"Only {' and '.join(below)}'s interval lies wholly below that one; the others overlap it."
+        if below
+        else "Every form's interval overlaps that one."
+    )
     cheapest = min(near, key=lambda fs: fs[1]["run_seconds"]) if near else None
     keeps = (
         f"Within 10% of the one-environment mean end {' and '.join(f for f, _ in near)}; the "
@@ -198,16 +203,16 @@ def _long_prose(rows) -> str:
     )
     return (
         f"Every form run to 1M steps is in the table below: {len(alone)} made one at a time "
-        "alone on an H100, the study's 256 x 8 (its seconds contended: five other runs shared the card) "
-        "and the one-environment form on the CPU. The return rises with the segment's length: "
+        "alone on an H100, the study's 256 x 8 (its seconds contended: five other runs shared "
+        "the card) and the one-environment form on the CPU. The return rises with the "
+        "segment's length: "
         "the study's 256 x 8 ends at "
         f"{_pm(study['final_return_mean'], study['final_return_std'])}, then {ends}, against the "
         f"one-environment form's {_pm(one['final_return_mean'], one['final_return_std'])} "
-        f"(95% interval {low:,.0f} to {high:,.0f}). With 5 seeds an interval sets apart from it "
-        f"only {' and '.join(below) or 'none'}. {keeps}The price is time, the steps made in "
-        f"sequence per update: training took {times}, where the whole 10-seed study, its "
-        "256 x 8 PPO Hopper among five other runs on the card, took 24.5 min. The study's GPU "
-        "presets keep 256 x 8, the form its committed studies ran."
+        f"(95% interval {low:,.0f} to {high:,.0f}). {apart} {keeps}The price is time, the "
+        f"steps made in sequence per update: training took {times}, where the whole 10-seed "
+        "study, its 256 x 8 PPO Hopper among five other runs on the card, took 24.5 min. The "
+        "study's GPU presets keep 256 x 8, the form its committed studies ran."
     )
 
 
