@@ -46,14 +46,20 @@ def _factor(rel: str, cfg: dict) -> str:
     return ", ".join(parts)
 
 
-def ablation_rows() -> list[tuple[str, dict, dict, dict[int, list[float]]]]:
-    """(run, config, summary, evaluation curve) of the Hopper PPO ablation and its references."""
+def _run_dirs(*folders: str) -> list[str]:
+    """The references' run directories, then each folder's runs (those with a summary)."""
     dirs = [os.path.join(RESULTS, r) for r in REFERENCES]
-    for folder in (ABLATION, ALONE):
+    for folder in folders:
         dirs += sorted(
             os.path.dirname(p)
             for p in glob.glob(os.path.join(RESULTS, folder, "*", "summary.json"))
         )
+    return dirs
+
+
+def ablation_rows() -> list[tuple[str, dict, dict, dict[int, list[float]]]]:
+    """(run, config, summary, evaluation curve) of the Hopper PPO ablation and its references."""
+    dirs = _run_dirs(ABLATION, ALONE)
     out = []
     for d in dirs:
         if os.path.exists(os.path.join(d, "summary.json")):
@@ -100,8 +106,9 @@ def shape_figure(path: str) -> None:
             [i], [mean], yerr=[[mean - lo], [hi - mean]], fmt="o", color="tab:blue", capsize=4
         )
         left.scatter([i] * len(seeds), seeds, color="tab:gray", alpha=0.5, s=12)
+    curves = {rel: curve for rel, _, _, curve in rows}
     for rel, cfg, _, _ in long_rows():
-        curve = eval_curve(os.path.join(RESULTS, rel))
+        curve = curves[rel]
         steps = sorted(curve)
         mean = [sum(curve[k]) / len(curve[k]) for k in steps]
         right.plot(steps, mean, marker=".", label=_label(rel, cfg))
@@ -119,29 +126,29 @@ def shape_figure(path: str) -> None:
     plt.close(fig)
 
 
-def _label(rel: str, cfg: dict) -> str:
+def _name(cfg: dict) -> str:
+    """A run's form and the factors it changes: "256 x 8 staggered"."""
     a = cfg["algo"]
-    name = f"{a['num_envs']} x {a['rollout_steps']}"
-    if rel in REFERENCES:
-        return name + (" (CPU)" if a["num_envs"] == 1 else " (study)")
     extra = {"model": " model solver"}.get(_solver(cfg), "")
     if a.get("stagger_starts"):
         extra += " staggered"
     if a.get("advantage_norm_over", "minibatch") == "batch":
         extra += " batch-norm adv"
-    return name + extra + (" (H100 alone)" if rel.startswith(ALONE) else " (H200)")
+    return _form(cfg) + extra
+
+
+def _label(rel: str, cfg: dict) -> str:
+    if rel in REFERENCES:
+        return _form(cfg) + (" (CPU)" if cfg["algo"]["num_envs"] == 1 else " (study)")
+    return _name(cfg) + (" (H100 alone)" if rel.startswith(ALONE) else " (H200)")
 
 
 def long_rows() -> list[tuple[str, dict, dict, dict | None]]:
     """(run, config, summary, Gymnasium replay) of every form run to 1M steps: the
     one-environment form, the study's GPU form and the runs made alone on an H100, by segment
     length (the prose and the 1M table read these)."""
-    dirs = [os.path.join(RESULTS, r) for r in REFERENCES]
-    dirs += [
-        os.path.dirname(p) for p in glob.glob(os.path.join(RESULTS, ALONE, "*", "summary.json"))
-    ]
     out = []
-    for d in dirs:
+    for d in _run_dirs(ALONE):
         g = os.path.join(d, "gymnasium_eval.json")
         row = (os.path.relpath(d, RESULTS), _config(d), _read(os.path.join(d, "summary.json")))
         out.append((*row, _read(g) if os.path.exists(g) else None))
@@ -173,18 +180,22 @@ def _long_table(rows) -> list[str]:
 
 def _long_prose(rows) -> str:
     """What the 1M-step forms show, its numbers read from the runs."""
-    by_form = {_form(cfg): s for _, cfg, s, _ in rows}
-    one, study = (by_form["1 x 2048"], by_form["256 x 8"])
-    alone = [(f, s) for f, s in by_form.items() if f not in ("1 x 2048", "256 x 8")]
-    ends = ", ".join(f"{f} {_pm(s['final_return_mean'], s['final_return_std'])}" for f, s in alone)
-    times = ", ".join(f"{f} {s['run_seconds']:,.0f} s" for f, s in alone)
+    by_run = {rel: (cfg, s) for rel, cfg, s, _ in rows}
+    one, (study_cfg, study) = by_run[REFERENCES[0]][1], by_run[REFERENCES[1]]
+    alone = [(_name(cfg), cfg, s) for rel, (cfg, s) in by_run.items() if rel not in REFERENCES]
+    ends = ", ".join(
+        f"{f} {_pm(s['final_return_mean'], s['final_return_std'])}" for f, _, s in alone
+    )
+    times = ", ".join(f"{f} {s['run_seconds']:,.0f} s" for f, _, s in alone)
     low, high = _mean_ci(one["final_return_per_seed"])[1:]
     below = [
-        f for f, s in alone + [("256 x 8", study)] if _mean_ci(s["final_return_per_seed"])[2] < low
+        f
+        for f, _, s in alone + [(_form(study_cfg), study_cfg, study)]
+        if _mean_ci(s["final_return_per_seed"])[2] < low
     ]
     near = [
-        (f, s)
-        for f, s in alone
+        (f, cfg, s)
+        for f, cfg, s in alone
         if abs(s["final_return_mean"] / one["final_return_mean"] - 1) <= 0.1
     ]
     apart = (
@@ -192,15 +203,16 @@ def _long_prose(rows) -> str:
         if below
         else "Every form's interval overlaps that one."
     )
-    cheapest = min(near, key=lambda fs: fs[1]["run_seconds"]) if near else None
-    keeps = (
-        f"Within 10% of the one-environment mean end {' and '.join(f for f, _ in near)}; the "
-        f"cheaper, {cheapest[0]} (`algo.num_envs={cheapest[0].split(' x ')[0]} "
-        f"algo.rollout_steps={cheapest[0].split(' x ')[1]}`), is the form that keeps the study's "
-        "PPO what it is on Hopper. "
-        if cheapest
-        else ""
-    )
+    cheapest = min(near, key=lambda row: row[2]["run_seconds"]) if near else None
+    keeps = ""
+    if cheapest:
+        a = cheapest[1]["algo"]
+        keeps = (
+            f"Within 10% of the one-environment mean end {' and '.join(f for f, _, _ in near)}; "
+            f"the cheaper, {cheapest[0]} (`algo.num_envs={a['num_envs']} "
+            f"algo.rollout_steps={a['rollout_steps']}`), is the form that keeps the study's PPO "
+            "what it is on Hopper. "
+        )
     return (
         f"Every form run to 1M steps is in the table below: {len(alone)} made one at a time "
         "alone on an H100, the study's 256 x 8 (its seconds contended: five other runs shared "
