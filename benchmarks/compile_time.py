@@ -2,7 +2,7 @@
 initialisation and its training chunk, built exactly as ``python -m rlbench.run`` builds them
 (``rlbench.training.programs``), each in a fresh process with the compilation cache off, so
 every number is a cold compile on this machine. Rows are added to ``--out`` (default
-benchmarks/results/compile_<card>.json).
+benchmarks/results/compile_<card>.json), each with the date, commit and command of its call.
 
   python benchmarks/compile_time.py --small                               # CPU check (CI)
   python benchmarks/compile_time.py --presets paper_sac_halfcheetah \\
@@ -102,9 +102,10 @@ def main(argv=None):
     # rows of earlier calls to the same file are kept (a plan's steps add to one record)
     record = json.load(open(out)) if os.path.exists(out) else {"rows": []}
     record.update(env)
+    call = {k: env[k] for k in ("date", "git_revision", "command")}  # each row's own provenance
     for preset in presets:
         for name, flags in variants:
-            record["rows"].append(measure(preset, extra, name, flags))
+            record["rows"].append({**measure(preset, extra, name, flags), **call})
             write_json(out, record)  # a stopped call keeps the rows measured so far
     print_table(record["rows"], ["preset", "variant", "init_s", "chunk_s", "compile_s"])
     return record

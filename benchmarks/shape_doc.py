@@ -28,7 +28,8 @@ def shape_rows() -> list[tuple[str, int, int, list[float]]]:
 
 
 ABLATION = "runs/ppo_hopper_ablation_h200"
-ALONE = "runs/ppo_hopper_shape_h100"  # the same plan's runs to 1M steps, each alone on an H100
+# the same plan's runs to 1M steps, each alone on one GPU (the card is in each summary)
+ALONE = ("runs/ppo_hopper_shape_h100", "runs/ppo_hopper_shape_h200")
 # the one-environment form and the study's GPU form at an earlier commit, beside the ablation
 REFERENCES = ("runs/paper_ppo_hopper_cpu", "studies/paper_10_h100/ppo_hopper")
 CHECKPOINTS = (124_928, 249_856, 499_712, 999_424)  # evaluation steps every run shares
@@ -59,7 +60,7 @@ def _run_dirs(*folders: str) -> list[str]:
 
 def ablation_rows() -> list[tuple[str, dict, dict, dict[int, list[float]]]]:
     """(run, config, summary, evaluation curve) of the Hopper PPO ablation and its references."""
-    dirs = _run_dirs(ABLATION, ALONE)
+    dirs = _run_dirs(ABLATION, *ALONE)
     out = []
     for d in dirs:
         if os.path.exists(os.path.join(d, "summary.json")):
@@ -95,23 +96,23 @@ def shape_figure(path: str) -> None:
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
     at = CHECKPOINTS[0]
     ticks = []
-    for rel, cfg, _, curve in rows:
+    for rel, cfg, s, curve in rows:
         seeds = curve.get(at, [])
         if not seeds:
             continue
         i = len(ticks)
-        ticks.append(_label(rel, cfg))
+        ticks.append(_label(rel, cfg, s))
         mean, lo, hi = _mean_ci(seeds)
         left.errorbar(
             [i], [mean], yerr=[[mean - lo], [hi - mean]], fmt="o", color="tab:blue", capsize=4
         )
         left.scatter([i] * len(seeds), seeds, color="tab:gray", alpha=0.5, s=12)
     curves = {rel: curve for rel, _, _, curve in rows}
-    for rel, cfg, _, _ in long_rows():
+    for rel, cfg, s, _ in long_rows():
         curve = curves[rel]
         steps = sorted(curve)
         mean = [sum(curve[k]) / len(curve[k]) for k in steps]
-        right.plot(steps, mean, marker=".", label=_label(rel, cfg))
+        right.plot(steps, mean, marker=".", label=_label(rel, cfg, s))
     left.set_xticks(range(len(ticks)), ticks, rotation=35, ha="right", fontsize=7)
     left.set_ylabel(f"evaluation return at {at:,} steps")
     left.set_title("Return against rollout shape (95% interval)", fontsize=9)
@@ -137,18 +138,19 @@ def _name(cfg: dict) -> str:
     return _form(cfg) + extra
 
 
-def _label(rel: str, cfg: dict) -> str:
+def _label(rel: str, cfg: dict, summary: dict) -> str:
+    """A figure label: the run's form and where it ran ("32 x 64 (H100 alone)")."""
     if rel in REFERENCES:
         return _form(cfg) + (" (CPU)" if cfg["algo"]["num_envs"] == 1 else " (study)")
-    return _name(cfg) + (" (H100 alone)" if rel.startswith(ALONE) else " (H200)")
+    return _name(cfg) + f" ({_card(summary)}{' alone' if rel.startswith(ALONE) else ''})"
 
 
 def long_rows() -> list[tuple[str, dict, dict, dict | None]]:
     """(run, config, summary, Gymnasium replay) of every form run to 1M steps: the
-    one-environment form, the study's GPU form and the runs made alone on an H100, by segment
+    one-environment form, the study's GPU form and the runs made alone on one GPU, by segment
     length (the prose and the 1M table read these)."""
     out = []
-    for d in _run_dirs(ALONE):
+    for d in _run_dirs(*ALONE):
         g = os.path.join(d, "gymnasium_eval.json")
         row = (os.path.relpath(d, RESULTS), _config(d), _read(os.path.join(d, "summary.json")))
         out.append((*row, _read(g) if os.path.exists(g) else None))
@@ -170,7 +172,7 @@ def _long_table(rows) -> list[str]:
             within = g["within_tolerance_per_seed"]
             gym = f"{_pm(g['gymnasium_mean'], g['gymnasium_std'])} ({sum(within)}/{len(within)})"
         lines.append(
-            f"| [{rel}](../benchmarks/results/{rel}/) | {_form(cfg)} | {s['seeds']} "
+            f"| [{rel}](../benchmarks/results/{rel}/) | {_name(cfg)} | {s['seeds']} "
             f"| {_pm(s['final_return_mean'], s['final_return_std'])} | {lo:,.0f} to {hi:,.0f} "
             f"| {gym} | {s['device']['device_kind']} "
             f"| {s['compile_seconds']:,.0f} + {s['run_seconds']:,.0f} |"
@@ -178,15 +180,26 @@ def _long_table(rows) -> list[str]:
     return lines
 
 
+def _card(summary: dict) -> str:
+    """"H100" from "NVIDIA H100 80GB HBM3"."""
+    return summary["device"]["device_kind"].removeprefix("NVIDIA ").split()[0]
+
+
 def _long_prose(rows) -> str:
     """What the 1M-step forms show, its numbers read from the runs."""
     by_run = {rel: (cfg, s) for rel, cfg, s, _ in rows}
     one, (study_cfg, study) = by_run[REFERENCES[0]][1], by_run[REFERENCES[1]]
     alone = [(_name(cfg), cfg, s) for rel, (cfg, s) in by_run.items() if rel not in REFERENCES]
+    forms = [row for row in alone if row[0] == _form(row[1])]  # the shape alone, no other factor
+    variants = [row for row in alone if row[0] != _form(row[1])]
     ends = ", ".join(
-        f"{f} {_pm(s['final_return_mean'], s['final_return_std'])}" for f, _, s in alone
+        f"{f} {_pm(s['final_return_mean'], s['final_return_std'])}" for f, _, s in forms
     )
-    times = ", ".join(f"{f} {s['run_seconds']:,.0f} s" for f, _, s in alone)
+    cards = {_card(s) for _, _, s in forms}
+    times = ", ".join(
+        f"{f} {s['run_seconds']:,.0f} s" + ("" if len(cards) == 1 else f" ({_card(s)})")
+        for f, _, s in forms
+    ) + (f", each alone on an {cards.pop()}" if len(cards) == 1 else "")
     low, high = _mean_ci(one["final_return_per_seed"])[1:]
     below = [
         f
@@ -195,14 +208,18 @@ def _long_prose(rows) -> str:
     ]
     near = [
         (f, cfg, s)
-        for f, cfg, s in alone
+        for f, cfg, s in forms
         if abs(s["final_return_mean"] / one["final_return_mean"] - 1) <= 0.1
     ]
-    apart = (
-        f"Only {' and '.join(below)}'s interval lies wholly below that one; the others overlap it."
-        if below
-        else "Every form's interval overlaps that one."
-    )
+    if not below:
+        apart = "Every form's interval overlaps that one."
+    elif len(below) == 1:
+        apart = f"Only {below[0]}'s interval lies wholly below that one; the others overlap it."
+    else:
+        apart = (
+            f"The intervals of {', '.join(below[:-1])} and {below[-1]} lie wholly below that "
+            "one; the others overlap it."
+        )
     cheapest = min(near, key=lambda row: row[2]["run_seconds"]) if near else None
     keeps = ""
     if cheapest:
@@ -213,18 +230,31 @@ def _long_prose(rows) -> str:
             f"algo.rollout_steps={a['rollout_steps']}`), is the form that keeps the study's PPO "
             "what it is on Hopper. "
         )
+    others = "".join(
+        f"With {_factor('', cfg).removeprefix(f'solver {_solver(cfg)}, ')} at {_form(cfg)} "
+        f"({_card(s)} alone) the run "
+        f"ends at {_pm(s['final_return_mean'], s['final_return_std'])}, against the study "
+        f"form's {_pm(study['final_return_mean'], study['final_return_std'])}: "
+        + (
+            "no better. "
+            if s["final_return_mean"] <= study["final_return_mean"]
+            else "higher, its interval "
+            + ("apart. " if f in below else "overlapping the one-environment form's. ")
+        )
+        for f, cfg, s in variants
+    )
     return (
-        f"Every form run to 1M steps is in the table below: {len(alone)} made one at a time "
-        "alone on an H100, the study's 256 x 8 (its seconds contended: five other runs shared "
-        "the card) and the one-environment form on the CPU. The return rises with the "
-        "segment's length: "
-        "the study's 256 x 8 ends at "
+        f"Every form run to 1M steps is in the table below: {len(alone)} made one at a time, "
+        "each alone on one GPU, the study's 256 x 8 (its seconds contended: five other runs "
+        "shared the card) and the one-environment form on the CPU. The return rises with the "
+        "segment's length: the study's 256 x 8 ends at "
         f"{_pm(study['final_return_mean'], study['final_return_std'])}, then {ends}, against the "
         f"one-environment form's {_pm(one['final_return_mean'], one['final_return_std'])} "
-        f"(95% interval {low:,.0f} to {high:,.0f}). {apart} {keeps}The price is time, the "
-        f"steps made in sequence per update: training took {times}, where the whole 10-seed "
-        "study, its 256 x 8 PPO Hopper among five other runs on the card, took 24.5 min. The "
-        "study's GPU presets keep 256 x 8, the form its committed studies ran."
+        f"(95% interval {low:,.0f} to {high:,.0f}). {apart} {keeps}{others}The price of a "
+        f"longer segment is time, the steps made in sequence per update: training took {times}, "
+        "where the whole 10-seed study, its 256 x 8 PPO Hopper among five other runs on the "
+        "card, took 24.5 min. The study's GPU presets keep 256 x 8, the form its committed "
+        "studies ran."
     )
 
 
@@ -249,13 +279,16 @@ def shape_section() -> list[str]:
         "six of them shared the GPU for most of their training, so their wall-clocks above are "
         "contended. Those that stopped before 1M steps are the plan's to run again; their "
         "checkpoints were not kept, so they start over. The plan's runs made one at a time, "
-        "alone on one H100, are "
-        f"[{ALONE}](../benchmarks/results/{ALONE}/) "
-        "([ppo_hopper_shape_h100.json](../benchmarks/results/ppo_hopper_shape_h100.json), 16 x "
+        "each alone on one GPU, are "
+        + " and ".join(f"[{d}](../benchmarks/results/{d}/)" for d in ALONE)
+        + " ([ppo_hopper_shape_h100.json](../benchmarks/results/ppo_hopper_shape_h100.json), 16 x "
         "128, whose \"stopped or failed\" is the call's deadline arriving in the run's last "
         "chunk, which the run finished: its summary.json says complete, and drive.py now records "
         "such a step as complete; [ppo_hopper_shape_64x32_32x64_h100.json]"
-        "(../benchmarks/results/ppo_hopper_shape_64x32_32x64_h100.json), 64 x 32 and 32 x 64).",
+        "(../benchmarks/results/ppo_hopper_shape_64x32_32x64_h100.json), 64 x 32 and 32 x 64; "
+        "[ppo_hopper_shape_staggered_h200.json]"
+        "(../benchmarks/results/ppo_hopper_shape_staggered_h200.json), 256 x 8 with staggered "
+        "starts on one H200).",
         "",
         "What the runs show: at 256 x 8 none of the three factors moves the return off the others "
         "at any shared step, and the run with the solver cap off, the only 256 x 8 run of the "
