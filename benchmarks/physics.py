@@ -28,6 +28,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.common import environment_record, print_table  # noqa: E402
 
+RK4 = ("rolled", "mjx")
+
 
 def parse_solver(spec: str) -> tuple[int | None, int | None]:
     """``default`` -> the model file's solver settings; ``4x8`` -> 4 solver and 8 line-search
@@ -43,13 +45,17 @@ def parse_solver(spec: str) -> tuple[int | None, int | None]:
     return it, ls
 
 
-def build(name: str, model: str, batch: int, steps: int, solver: str = "default"):
-    """(compiled scan of `steps` batched steps, batched reset, seconds the compile took)."""
+def build(
+    name: str, model: str, batch: int, steps: int, solver: str = "default", rk4: str = "rolled"
+):
+    """(compiled scan of `steps` batched steps, batched reset, seconds the compile took); rk4:
+    an RK4 body's stages in one rolled loop (``rolled``, rlbench's step) or ``mjx.step``'s."""
     import jax
 
     from rlbench import envs
 
-    env = envs.TrainEnv(envs.make(name, model, *parse_solver(solver)), 1000)
+    body = envs.make(name, model, *parse_solver(solver), rolled_rk4=rk4 == "rolled")
+    env = envs.TrainEnv(body, 1000)
 
     def rollout(ts, key):
         def body(carry, _):
@@ -83,12 +89,13 @@ def time_program(fn, reset_and_keys, repeats: int) -> list[float]:
     return times
 
 
-def row(name, model, batch, steps, solver, compile_s, times) -> dict:
+def row(name, model, batch, steps, solver, rk4, compile_s, times) -> dict:
     run_s = statistics.median(times)
     return {
         "env": name,
         "model": model,
         "solver": solver,
+        "rk4": rk4,
         "batch": batch,
         "steps": steps,
         "compile_s": round(compile_s, 3),
@@ -114,6 +121,11 @@ def main(argv=None):
         help="constraint-solver settings to compare: 'default' (the model file's) or ITERxLS",
     )
     p.add_argument(
+        "--rk4",
+        default="rolled",
+        help="RK4 bodies' step to compare: 'rolled' (rlbench's) and/or 'mjx' (mjx.step's)",
+    )
+    p.add_argument(
         "--group-by",
         choices=["env-model", "env", "all"],
         default="env-model",
@@ -133,13 +145,18 @@ def main(argv=None):
     solvers = args.solvers.split(",")
     for spec in solvers:
         parse_solver(spec)  # refuse a bad spec before anything compiles
+    steppers = args.rk4.split(",")
+    for rk4 in steppers:
+        if rk4 not in RK4:
+            raise SystemExit(f"--rk4: '{rk4}' is not one of {', '.join(RK4)}")
     models = args.models.split(",")
 
     def cases(name, group_models):
         return [
-            (name, model, int(batch), args.steps, solver)
+            (name, model, int(batch), args.steps, solver, rk4)
             for model in group_models
             for solver in solvers
+            for rk4 in steppers
             for batch in args.batches.split(",")
         ]
 
@@ -159,14 +176,23 @@ def main(argv=None):
         print(f"compiled {len(cases)} programs in {time.perf_counter() - t0:.1f} s", flush=True)
         for case, (fn, reset_and_keys, compile_s) in zip(cases, built, strict=True):
             rows.append(row(*case, compile_s, time_program(fn, reset_and_keys, args.repeats)))
-            keys = ("env", "model", "solver", "batch", "env_steps_per_s", "latency_ms_per_step")
+            keys = ("env", "model", "solver", "rk4", "batch", "env_steps_per_s")
             print(json.dumps({k: rows[-1][k] for k in keys}), flush=True)
             with open(out, "w") as f:  # after every row, so a cut-off run keeps what it measured
                 json.dump({**header, "results": rows}, f, indent=2)
         del built
     print_table(
         rows,
-        ["env", "model", "solver", "batch", "compile_s", "env_steps_per_s", "latency_ms_per_step"],
+        [
+            "env",
+            "model",
+            "solver",
+            "rk4",
+            "batch",
+            "compile_s",
+            "env_steps_per_s",
+            "latency_ms_per_step",
+        ],
     )
     return {**header, "results": rows}
 

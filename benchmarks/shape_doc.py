@@ -181,7 +181,7 @@ def _long_table(rows) -> list[str]:
 
 
 def _card(summary: dict) -> str:
-    """"H100" from "NVIDIA H100 80GB HBM3"."""
+    """The card's short name: H100 from "NVIDIA H100 80GB HBM3"."""
     return summary["device"]["device_kind"].removeprefix("NVIDIA ").split()[0]
 
 

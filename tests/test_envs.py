@@ -260,12 +260,15 @@ def test_ant_matches_gymnasium_step_for_step_through_its_ground_contacts(x64):
 def test_mjx_rk4_is_the_textbook_rk4_of_mujocos_own_passes(x64):
     """The difference left between the engines, as a reproducer (docs/environments.md): one
     RK4 step of Gymnasium's Ant model with constraints off, from a unit quaternion. RK4 assembled
-    from MuJoCo's own mj_forward and mj_integratePos equals mjx.step to 1e-15, while
+    from MuJoCo's own mj_forward and mj_integratePos equals mjx.step to 1e-15, and so does
+    rlbench's rolled RK4 step (rlbench/envs/integrator.py, free joint included), while
     mujoco.mj_step (4.0.1) moves the free joint's quaternion 1e-7 away from both. If this starts
-    failing on its second assertion, MuJoCo's RK4 changed and Ant's RK4 parity should be
+    failing on its last assertion, MuJoCo's RK4 changed and Ant's RK4 parity should be
     checked again."""
     import mujoco
     from mujoco import mjx
+
+    from rlbench.envs import integrator
 
     g = gym.make("Ant-v4").unwrapped
     g.reset(seed=3)
@@ -293,6 +296,12 @@ def test_mjx_rk4_is_the_textbook_rk4_of_mujocos_own_passes(x64):
     mujoco.mj_integratePos(m, textbook, sum(w * v for w, v in zip(weights, vels, strict=True)), h)
     stepped = jax.jit(mjx.step)(mjx.put_model(m), mjx.put_data(m, d))
     np.testing.assert_allclose(np.asarray(stepped.qpos), textbook, atol=1e-15)
+    assert integrator.uses_rk4(m)
+    rolled = jax.jit(lambda x: integrator.rk4_step(mjx.put_model(m), m.jnt_type, x))
+    rolled = rolled(mjx.put_data(m, d))
+    np.testing.assert_allclose(np.asarray(rolled.qpos), textbook, atol=1e-15)
+    for field in ("qvel", "qacc", "qacc_warmstart", "xpos", "time"):
+        np.testing.assert_allclose(getattr(rolled, field), getattr(stepped, field), atol=1e-12)
     mujoco.mj_step(m, d)
     assert np.abs(d.qpos[3:7] - textbook[3:7]).max() > 1e-8
 

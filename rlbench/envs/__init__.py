@@ -39,8 +39,10 @@ def make(
     model: str = "gymnasium",
     solver_iterations: int | None = None,
     ls_iterations: int | None = None,
+    rolled_rk4: bool = True,
 ):
-    """An unbatched environment by name: ``hopper`` or ``halfcheetah``; model ``gymnasium`` or ``brax``."""
+    """An unbatched environment by name (``ENV_NAMES``); model ``gymnasium`` or ``brax``;
+    ``rolled_rk4=False`` steps an RK4 body with ``mjx.step`` itself (``MjxLocomotion``)."""
     if name not in ENV_NAMES:
         raise ValueError(f"env.name must be one of {list(ENV_NAMES)}, got {name!r}")
     if model not in MODELS:
@@ -53,7 +55,9 @@ def make(
 
     if model == "brax":
         return locomotion.BraxModelEnv(name)
-    return locomotion.MjxLocomotion(locomotion.SPECS[name], solver_iterations, ls_iterations)
+    return locomotion.MjxLocomotion(
+        locomotion.SPECS[name], solver_iterations, ls_iterations, rolled_rk4
+    )
 
 
 def from_config(env_cfg):

@@ -20,7 +20,7 @@ import mujoco
 from brax.envs.base import Env, State
 from mujoco import mjx
 
-from rlbench.envs import contact_frames, cpu_lapack
+from rlbench.envs import contact_frames, cpu_lapack, integrator
 from rlbench.envs.specs import (  # noqa: F401 - the bodies are this module's too
     ANT_V4,
     HALFCHEETAH_V4,
@@ -40,6 +40,8 @@ class MjxLocomotion(Env):
       spec: the task's constants.
       solver_iterations / ls_iterations: optional overrides of the model's constraint-solver settings
         (None keeps the model file's values, which is what parity with Gymnasium needs).
+      rolled_rk4: an RK4 body's stages in one rolled loop (``rlbench.envs.integrator``); False
+        steps with ``mjx.step`` itself (benchmarks/physics.py compares the two).
     """
 
     def __init__(
@@ -47,6 +49,7 @@ class MjxLocomotion(Env):
         spec: LocomotionSpec,
         solver_iterations: int | None = None,
         ls_iterations: int | None = None,
+        rolled_rk4: bool = True,
     ):
         cpu_lapack.install()  # before anything lowers: jaxlib 0.10 CPU LAPACK can deadlock
         self.spec = spec
@@ -56,6 +59,7 @@ class MjxLocomotion(Env):
         if ls_iterations is not None:
             mj_model.opt.ls_iterations = ls_iterations
         self.mj_model = mj_model
+        self.rolled_rk4 = rolled_rk4
         self.sys = mjx.put_model(mj_model)
         self.init_qpos = jnp.asarray(mj_model.qpos0)
         self.init_qvel = jnp.zeros(mj_model.nv)
@@ -119,9 +123,7 @@ class MjxLocomotion(Env):
             contact_frames.mujoco_frames() if self.spec.mujoco_capsule_frames else nullcontext()
         )
         with frames:  # MJX picks its collision functions while this traces
-            data = jax.lax.fori_loop(
-                0, self.spec.frame_skip, lambda _, d: mjx.step(self.sys, d), data
-            )
+            data = jax.lax.fori_loop(0, self.spec.frame_skip, lambda _, d: self._physics(d), data)
 
         if self.spec.x_from_torso:
             x_velocity = (data.xpos[self.torso_id, 0] - data0.xpos[self.torso_id, 0]) / self.dt
@@ -156,6 +158,13 @@ class MjxLocomotion(Env):
         )
 
     # -- pieces --------------------------------------------------------------------------------
+    def _physics(self, data: mjx.Data) -> mjx.Data:
+        """One MuJoCo timestep: ``mjx.step``, or for an RK4 body the same step with its four
+        stages in one rolled loop (``rlbench.envs.integrator``: a quarter of the program)."""
+        if self.rolled_rk4 and integrator.uses_rk4(self.mj_model):  # read as the step traces
+            return integrator.rk4_step(self.sys, self.mj_model.jnt_type, data)
+        return mjx.step(self.sys, data)
+
     def _obs(self, data: mjx.Data) -> jax.Array:
         qvel = data.qvel
         if self.spec.obs_qvel_clip is not None:
