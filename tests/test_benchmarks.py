@@ -36,7 +36,8 @@ def test_physics_small(tmp_path):
     rows = record["results"]
     assert [r["batch"] for r in rows] == [1, 2]
     assert all(r["env_steps_per_s"] > 0 and r["compile_s"] > 0 for r in rows)
-    assert "| env | model | solver | batch |" in out.stdout
+    assert all(r["rk4"] == "rolled" for r in rows)  # the default: rlbench's own RK4 step
+    assert "| env | model | solver | rk4 | batch |" in out.stdout
 
 
 def test_physics_solver_spec():
