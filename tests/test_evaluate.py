@@ -139,7 +139,14 @@ def test_ctrl_c_ends_an_evaluation_at_once(hopper_run, tmp_path):
     results.write_json(os.path.join(run_dir, "summary.json"), {**summary, "final_return_mean": 1.0})
     env = {**os.environ, "JAX_PLATFORMS": "cpu", "PYTHONUNBUFFERED": "1"}
     cmd = [sys.executable, "-m", "rlbench.evaluate", run_dir, "--gymnasium", "--mjx-from-summary"]
-    p = subprocess.Popen(cmd + ["--episodes", "500"], env=env, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        cmd + ["--episodes", "500"],
+        env=env,
+        stdout=subprocess.DEVNULL,  # not the test worker's own stdout
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     lines: queue.Queue = queue.Queue()
     reader = threading.Thread(target=lambda: [lines.put(x) for x in p.stderr], daemon=True)
     reader.start()
@@ -156,4 +163,4 @@ def test_ctrl_c_ends_an_evaluation_at_once(hopper_run, tmp_path):
         seen.append(lines.get())
     err = "".join(seen)
     assert code == 130 and time.time() - t0 < 10 and "interrupted" in err, err[-2000:]
-    assert "Traceback" not in err and "seed 1/2" not in err
+    assert "Traceback" not in err and "seed 1/2" not in err, err
