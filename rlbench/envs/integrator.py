@@ -12,7 +12,8 @@ The arithmetic is MuJoCo's ``mj_RungeKutta`` as MJX 3.17 writes it: the stages' 
 Butcher tableau, each stage warm-started from the step's ``qacc_warmstart``, the weighted sums
 of velocity and acceleration, the step's derived quantities (positions of bodies, contacts)
 those of the last stage, and ``qacc_warmstart`` the last stage's acceleration. tests/test_envs.py
-checks it against ``mjx.step`` for each RK4 body.
+checks it against the textbook RK4 of MuJoCo's own passes on Ant (to 1e-15, free joint
+included), and Hopper and Walker2d against Gymnasium step for step.
 """
 
 from __future__ import annotations
