@@ -7,6 +7,7 @@ benchmarks/results/compile_<card>.json), each with the date, commit and command 
   python benchmarks/compile_time.py --small                               # CPU check (CI)
   python benchmarks/compile_time.py --presets paper_sac_halfcheetah \\
       --variants "default:;autotune0:--xla_gpu_autotune_level=0" --out /tmp/out/compile.json
+  python benchmarks/compile_time.py --presets paper_sac_hopper --overrides env.rk4=mjx
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ def measure(preset: str, extra: list[str], name: str, flags: str) -> dict:
     if out.returncode != 0:
         raise SystemExit(f"compile_time.py: {preset} ({name}) failed:\n{out.stderr[-2000:]}")
     found = json.loads(out.stdout.strip().splitlines()[-1])
-    row = {"preset": preset, "variant": name, "xla_flags": flags, **found}
+    row = {"preset": preset, "variant": name, "xla_flags": flags, "overrides": extra, **found}
     row["compile_s"] = found["init_s"] + found["chunk_s"]
     row["process_s"] = time.perf_counter() - t0
     return row
@@ -76,6 +77,7 @@ def main(argv=None):
     p.add_argument("--presets", default="paper_sac_halfcheetah")
     p.add_argument("--variants", default="default:")
     p.add_argument("--small", action="store_true", help="tiny SAC on the probe task (CPU, CI)")
+    p.add_argument("--overrides", nargs="*", default=[], help="config overrides for every preset")
     p.add_argument("--out", default=None)
     p.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
@@ -88,14 +90,15 @@ def main(argv=None):
 
     variants = parse_variants(args.variants)
     presets = args.presets.split(",")
-    extra = SMALL if args.small else []
+    extra = [*(SMALL if args.small else []), *args.overrides]
     if args.small:
         presets = ["quick"]
     for preset in presets:  # every configuration checked before anything compiles
         try:
             compose([f"experiment={preset}", *extra])
         except CommandLineError as e:
-            raise SystemExit(f"compile_time.py: --presets {preset}: {e}") from None
+            given = " ".join([f"--presets {preset}", *extra])
+            raise SystemExit(f"compile_time.py: {given}: {e}") from None
     env = environment_record(sys.argv)
     card = env["device"].replace(" ", "_").lower()
     out = args.out or os.path.join(ROOT, "benchmarks", "results", f"compile_{card}.json")

@@ -288,3 +288,5 @@ def test_compile_time_variants_are_named_flags():
         compile_time.parse_variants("nocolon")
     with pytest.raises(SystemExit, match="--presets nope: "):
         compile_time.main(["--presets", "nope", "--out", "/nonexistent/compile.json"])
+    with pytest.raises(SystemExit, match="--presets quick env.rk4=bad: env.rk4 must be one of"):
+        compile_time.main(["--presets", "quick", "--overrides", "env.rk4=bad"])

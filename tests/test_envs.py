@@ -194,6 +194,17 @@ def test_info_terms_add_up_to_reward(hopper):
         assert key in m
 
 
+def test_the_rk4_option_reaches_the_body():
+    """env.rk4 picks an RK4 body's step (rlbench/envs/integrator.py, or mjx.step's)."""
+    from rlbench.config.checks import ConfigError
+    from rlbench.config.records import EnvConfig
+
+    assert envs.from_config(EnvConfig(name="hopper")).env.rolled_rk4
+    assert not envs.from_config(EnvConfig(name="hopper", rk4="mjx")).env.rolled_rk4
+    with pytest.raises(ConfigError, match="env.rk4 must be one of"):
+        EnvConfig(rk4="euler")
+
+
 def test_bad_input_is_named():
     with pytest.raises(ValueError, match="env.name must be one of .*hopper"):
         envs.make("walker")

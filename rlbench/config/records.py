@@ -31,13 +31,17 @@ class EnvConfig:
     episode_length: int = option(1000, "time limit in steps (Gymnasium v4: 1000)")
     solver_iterations: int = option(0, "constraint-solver iterations; 0 keeps the model file's")
     ls_iterations: int = option(0, "solver line-search iterations; 0 keeps the model file's")
+    rk4: str = option(
+        "rolled", "an RK4 body's step: rolled (its 4 stages in one loop) | mjx (mjx.step's)"
+    )
 
     def __post_init__(self):
-        from rlbench.envs import ENV_NAMES, MODELS
+        from rlbench.envs import ENV_NAMES, MODELS, RK4_STEPS
 
         _check_types(self)
         _one_of(self, "name", ENV_NAMES)
         _one_of(self, "model", MODELS)
+        _one_of(self, "rk4", RK4_STEPS)
         _positive(self, "episode_length")
         require(
             self.episode_length <= MAX_EPISODE_LENGTH,

@@ -10,6 +10,7 @@ STUDY_ENVS = ("hopper", "halfcheetah")  # the study's two tasks
 SUITE_ENVS = (*STUDY_ENVS, "walker2d", "ant")  # the locomotion suite public tables report
 ENV_NAMES = (*SUITE_ENVS, "pointmass")  # pointmass: a tiny probe task for fast tests
 MODELS = ("gymnasium", "brax")
+RK4_STEPS = ("rolled", "mjx")  # env.rk4: rlbench's rolled RK4 step, or mjx.step's (unrolled)
 GYMNASIUM_IDS = {
     "hopper": "Hopper-v4",
     "halfcheetah": "HalfCheetah-v4",
@@ -62,7 +63,7 @@ def make(
 
 def from_config(env_cfg):
     """An ``EnvConfig`` -> its training environment (``TrainEnv``): the model, its solver settings
-    (0 keeps the model file's) and the time limit."""
+    (0 keeps the model file's), its RK4 step and the time limit."""
     from rlbench.envs.wrappers import TrainEnv
 
     return TrainEnv(
@@ -71,6 +72,7 @@ def from_config(env_cfg):
             env_cfg.model,
             env_cfg.solver_iterations or None,
             env_cfg.ls_iterations or None,
+            rolled_rk4=env_cfg.rk4 == "rolled",
         ),
         env_cfg.episode_length,
     )
@@ -83,6 +85,7 @@ __all__ = [
     "GYMNASIUM_IDS",
     "INFO_KEYS",
     "MODELS",
+    "RK4_STEPS",
     "MjxLocomotion",
     "BraxModelEnv",
     "TimeStep",
