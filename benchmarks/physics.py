@@ -27,8 +27,7 @@ from concurrent.futures import ThreadPoolExecutor
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from benchmarks.common import environment_record, print_table  # noqa: E402
-
-RK4 = ("rolled", "mjx")
+from rlbench.envs import RK4_STEPS  # noqa: E402 - plain data: imports neither JAX nor MuJoCo
 
 
 def parse_solver(spec: str) -> tuple[int | None, int | None]:
@@ -54,8 +53,7 @@ def build(
 
     from rlbench import envs
 
-    body = envs.make(name, model, *parse_solver(solver), rolled_rk4=rk4 == "rolled")
-    env = envs.TrainEnv(body, 1000)
+    env = envs.TrainEnv(envs.make(name, model, *parse_solver(solver), rk4), 1000)
 
     def rollout(ts, key):
         def body(carry, _):
@@ -147,8 +145,8 @@ def main(argv=None):
         parse_solver(spec)  # refuse a bad spec before anything compiles
     steppers = args.rk4.split(",")
     for rk4 in steppers:
-        if rk4 not in RK4:
-            raise SystemExit(f"--rk4: '{rk4}' is not one of {', '.join(RK4)}")
+        if rk4 not in RK4_STEPS:
+            raise SystemExit(f"--rk4: '{rk4}' is not one of {', '.join(RK4_STEPS)}")
     models = args.models.split(",")
 
     def cases(name, group_models):

@@ -39,12 +39,16 @@ def _factor(rel: str, cfg: dict) -> str:
     a = cfg["algo"]
     if rel in REFERENCES:
         return "one environment" if a["num_envs"] == 1 else "study's GPU form (10-seed study)"
-    parts = [f"solver {_solver(cfg)}"]
-    if a.get("stagger_starts"):
-        parts.append("staggered starts")
+    return ", ".join([f"solver {_solver(cfg)}", *_extras(cfg)])
+
+
+def _extras(cfg: dict) -> list[str]:
+    """The factors a run changes beside its shape and solver, in words."""
+    a = cfg["algo"]
+    parts = ["staggered starts"] if a.get("stagger_starts") else []
     if a.get("advantage_norm_over", "minibatch") == "batch":
         parts.append("advantages normalised over the rollout")
-    return ", ".join(parts)
+    return parts
 
 
 def _run_dirs(*folders: str) -> list[str]:
@@ -231,7 +235,7 @@ def _long_prose(rows) -> str:
             "what it is on Hopper. "
         )
     others = "".join(
-        f"With {_factor('', cfg).removeprefix(f'solver {_solver(cfg)}, ')} at {_form(cfg)} "
+        f"With {', '.join(_extras(cfg))} at {_form(cfg)} "
         f"({_card(s)} alone) the run "
         f"ends at {_pm(s['final_return_mean'], s['final_return_std'])}, against the study "
         f"form's {_pm(study['final_return_mean'], study['final_return_std'])}: "

@@ -199,8 +199,8 @@ def test_the_rk4_option_reaches_the_body():
     from rlbench.config.checks import ConfigError
     from rlbench.config.records import EnvConfig
 
-    assert envs.from_config(EnvConfig(name="hopper")).env.rolled_rk4
-    assert not envs.from_config(EnvConfig(name="hopper", rk4="mjx")).env.rolled_rk4
+    assert envs.from_config(EnvConfig(name="hopper")).env.rk4 == "rolled"
+    assert envs.from_config(EnvConfig(name="hopper", rk4="mjx")).env.rk4 == "mjx"
     with pytest.raises(ConfigError, match="env.rk4 must be one of"):
         EnvConfig(rk4="euler")
 

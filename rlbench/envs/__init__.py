@@ -40,10 +40,10 @@ def make(
     model: str = "gymnasium",
     solver_iterations: int | None = None,
     ls_iterations: int | None = None,
-    rolled_rk4: bool = True,
+    rk4: str = "rolled",
 ):
     """An unbatched environment by name (``ENV_NAMES``); model ``gymnasium`` or ``brax``;
-    ``rolled_rk4=False`` steps an RK4 body with ``mjx.step`` itself (``MjxLocomotion``)."""
+    ``rk4`` one of ``RK4_STEPS``: how an RK4 body steps (``MjxLocomotion``)."""
     if name not in ENV_NAMES:
         raise ValueError(f"env.name must be one of {list(ENV_NAMES)}, got {name!r}")
     if model not in MODELS:
@@ -56,9 +56,7 @@ def make(
 
     if model == "brax":
         return locomotion.BraxModelEnv(name)
-    return locomotion.MjxLocomotion(
-        locomotion.SPECS[name], solver_iterations, ls_iterations, rolled_rk4
-    )
+    return locomotion.MjxLocomotion(locomotion.SPECS[name], solver_iterations, ls_iterations, rk4)
 
 
 def from_config(env_cfg):
@@ -72,7 +70,7 @@ def from_config(env_cfg):
             env_cfg.model,
             env_cfg.solver_iterations or None,
             env_cfg.ls_iterations or None,
-            rolled_rk4=env_cfg.rk4 == "rolled",
+            env_cfg.rk4,
         ),
         env_cfg.episode_length,
     )

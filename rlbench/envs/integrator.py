@@ -40,10 +40,15 @@ def uses_rk4(mj_model: mujoco.MjModel) -> bool:
     return mj_model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 and mj_model.na == 0
 
 
+def _unit(v: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """(v [k] over its norm, the norm), a zero vector left zero."""
+    n = jnp.linalg.norm(v)
+    return v / (n + 1e-6 * (n == 0.0)), n
+
+
 def _quat_integrate(q: jax.Array, w: jax.Array, dt) -> jax.Array:
     """Unit quaternion q [4] (w, x, y, z) turned by local angular velocity w [3] for dt."""
-    n = jnp.linalg.norm(w)
-    axis = w / (n + 1e-6 * (n == 0.0))
+    axis, n = _unit(w)
     half = 0.5 * dt * n
     r = jnp.concatenate([jnp.cos(half)[None], axis * jnp.sin(half)])
     p = jnp.array(
@@ -54,8 +59,7 @@ def _quat_integrate(q: jax.Array, w: jax.Array, dt) -> jax.Array:
             q[0] * r[3] + q[1] * r[2] - q[2] * r[1] + q[3] * r[0],
         ]
     )
-    n = jnp.linalg.norm(p)
-    return p / (n + 1e-6 * (n == 0.0))
+    return _unit(p)[0]
 
 
 def integrate_pos(jnt_type: np.ndarray, qpos: jax.Array, qvel: jax.Array, dt) -> jax.Array:

@@ -40,8 +40,8 @@ class MjxLocomotion(Env):
       spec: the task's constants.
       solver_iterations / ls_iterations: optional overrides of the model's constraint-solver settings
         (None keeps the model file's values, which is what parity with Gymnasium needs).
-      rolled_rk4: an RK4 body's stages in one rolled loop (``rlbench.envs.integrator``); False
-        steps with ``mjx.step`` itself (benchmarks/physics.py compares the two).
+      rk4: how an RK4 body steps: ``rolled``, its stages in one loop (``rlbench.envs.integrator``),
+        or ``mjx``, ``mjx.step`` itself (benchmarks/physics.py compares the two).
     """
 
     def __init__(
@@ -49,7 +49,7 @@ class MjxLocomotion(Env):
         spec: LocomotionSpec,
         solver_iterations: int | None = None,
         ls_iterations: int | None = None,
-        rolled_rk4: bool = True,
+        rk4: str = "rolled",
     ):
         cpu_lapack.install()  # before anything lowers: jaxlib 0.10 CPU LAPACK can deadlock
         self.spec = spec
@@ -59,7 +59,7 @@ class MjxLocomotion(Env):
         if ls_iterations is not None:
             mj_model.opt.ls_iterations = ls_iterations
         self.mj_model = mj_model
-        self.rolled_rk4 = rolled_rk4
+        self.rk4 = rk4
         self.sys = mjx.put_model(mj_model)
         self.init_qpos = jnp.asarray(mj_model.qpos0)
         self.init_qvel = jnp.zeros(mj_model.nv)
@@ -161,7 +161,7 @@ class MjxLocomotion(Env):
     def _physics(self, data: mjx.Data) -> mjx.Data:
         """One MuJoCo timestep: ``mjx.step``, or for an RK4 body the same step with its four
         stages in one rolled loop (``rlbench.envs.integrator``: a quarter of the program)."""
-        if self.rolled_rk4 and integrator.uses_rk4(self.mj_model):  # read as the step traces
+        if self.rk4 == "rolled" and integrator.uses_rk4(self.mj_model):  # read as it traces
             return integrator.rk4_step(self.sys, self.mj_model.jnt_type, data)
         return mjx.step(self.sys, data)
 
