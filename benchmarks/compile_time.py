@@ -8,6 +8,10 @@ benchmarks/results/compile_<card>.json), each with the date, commit and command 
   python benchmarks/compile_time.py --presets paper_sac_halfcheetah \\
       --variants "default:;autotune0:--xla_gpu_autotune_level=0" --out /tmp/out/compile.json
   python benchmarks/compile_time.py --presets paper_sac_hopper --overrides env.rk4=mjx
+  python benchmarks/compile_time.py --study paper --runs sac_hopper,ppo_hopper   # a study's runs
+
+``--study NAME`` compiles the runs of ``configs/study/NAME.yaml`` as ``rlbench.study`` configures
+them (its seeds, each run's overrides), named ``NAME/run``, instead of presets.
 """
 
 from __future__ import annotations
@@ -55,9 +59,41 @@ def child(overrides: list[str]) -> dict:
     return {"init_s": init_s, "chunk_s": chunk_s, "chunk_iterations": n}
 
 
-def measure(preset: str, extra: list[str], name: str, flags: str) -> dict:
-    """``child`` in a fresh process under XLA_FLAGS=``flags``; -> its row."""
-    overrides = [f"experiment={preset}", *extra]
+def configurations(args) -> list[tuple[str, list[str]]]:
+    """-> [(name, overrides)]: the presets, or a study's runs, each with ``--overrides`` added;
+    refused in one line, before anything compiles, when a name or an override is not allowed."""
+    from benchmarks.common import compose
+    from rlbench.config.hydra import CommandLineError
+    from rlbench.studies import plan
+
+    extra = [*(SMALL if args.small else []), *args.overrides]
+    if args.study:
+        try:
+            runs = plan.make_plan({"study": args.study}, []).runs
+        except (CommandLineError, OSError, ValueError) as e:
+            raise SystemExit(f"compile_time.py: --study {args.study}: {e}") from None
+        wanted = args.runs.split(",") if args.runs else list(runs)
+        unknown = [r for r in wanted if r not in runs]
+        if unknown:
+            raise SystemExit(
+                f"compile_time.py: --runs: {unknown[0]!r} is not a run of study {args.study} "
+                f"({', '.join(runs)})"
+            )
+        found = [(f"{args.study}/{r}", [*runs[r], *extra]) for r in wanted]
+    else:
+        presets = ["quick"] if args.small else args.presets.split(",")
+        found = [(p, [f"experiment={p}", *extra]) for p in presets]
+    for name, overrides in found:
+        try:
+            compose(overrides)
+        except CommandLineError as e:
+            given = f"--study {args.study} ({name})" if args.study else f"--presets {name}"
+            raise SystemExit(f"compile_time.py: {' '.join([given, *extra])}: {e}") from None
+    return found
+
+
+def measure(preset: str, overrides: list[str], name: str, flags: str) -> dict:
+    """``child`` of ``overrides`` in a fresh process under XLA_FLAGS=``flags``; -> its row."""
     path = os.pathsep.join(filter(None, [ROOT, os.environ.get("PYTHONPATH")]))
     env = {**os.environ, "XLA_FLAGS": flags, "PYTHONPATH": path}
     cmd = [sys.executable, os.path.abspath(__file__), "--child", json.dumps(overrides)]
@@ -66,7 +102,7 @@ def measure(preset: str, extra: list[str], name: str, flags: str) -> dict:
     if out.returncode != 0:
         raise SystemExit(f"compile_time.py: {preset} ({name}) failed:\n{out.stderr[-2000:]}")
     found = json.loads(out.stdout.strip().splitlines()[-1])
-    row = {"preset": preset, "variant": name, "xla_flags": flags, "overrides": extra, **found}
+    row = {"preset": preset, "variant": name, "xla_flags": flags, "overrides": overrides, **found}
     row["compile_s"] = found["init_s"] + found["chunk_s"]
     row["process_s"] = time.perf_counter() - t0
     return row
@@ -78,27 +114,19 @@ def main(argv=None):
     p.add_argument("--variants", default="default:")
     p.add_argument("--small", action="store_true", help="tiny SAC on the probe task (CPU, CI)")
     p.add_argument("--overrides", nargs="*", default=[], help="config overrides for every preset")
+    p.add_argument("--study", default=None, help="compile this study's runs instead of presets")
+    p.add_argument("--runs", default=None, help="with --study: comma-separated run labels")
     p.add_argument("--out", default=None)
     p.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child is not None:
         print(json.dumps(child(json.loads(args.child))))
         return None
-    from benchmarks.common import compose, environment_record, print_table
-    from rlbench.config.hydra import CommandLineError
+    from benchmarks.common import environment_record, print_table
     from rlbench.storage.results import write_json
 
     variants = parse_variants(args.variants)
-    presets = args.presets.split(",")
-    extra = [*(SMALL if args.small else []), *args.overrides]
-    if args.small:
-        presets = ["quick"]
-    for preset in presets:  # every configuration checked before anything compiles
-        try:
-            compose([f"experiment={preset}", *extra])
-        except CommandLineError as e:
-            given = " ".join([f"--presets {preset}", *extra])
-            raise SystemExit(f"compile_time.py: {given}: {e}") from None
+    found = configurations(args)
     env = environment_record(sys.argv)
     card = env["device"].replace(" ", "_").lower()
     out = args.out or os.path.join(ROOT, "benchmarks", "results", f"compile_{card}.json")
@@ -106,9 +134,9 @@ def main(argv=None):
     record = json.load(open(out)) if os.path.exists(out) else {"rows": []}
     record.update(env)
     call = {k: env[k] for k in ("date", "git_revision", "command")}  # each row's own provenance
-    for preset in presets:
+    for preset, overrides in found:
         for name, flags in variants:
-            record["rows"].append({**measure(preset, extra, name, flags), **call})
+            record["rows"].append({**measure(preset, overrides, name, flags), **call})
             write_json(out, record)  # a stopped call keeps the rows measured so far
     print_table(record["rows"], ["preset", "variant", "init_s", "chunk_s", "compile_s"])
     return record
