@@ -290,3 +290,21 @@ def test_compile_time_variants_are_named_flags():
         compile_time.main(["--presets", "nope", "--out", "/nonexistent/compile.json"])
     with pytest.raises(SystemExit, match="--presets quick env.rk4=bad: env.rk4 must be one of"):
         compile_time.main(["--presets", "quick", "--overrides", "env.rk4=bad"])
+
+
+def test_compile_time_compiles_a_studys_runs_as_the_study_sets_them():
+    import argparse
+
+    from benchmarks import compile_time
+    from rlbench.studies import plan
+
+    args = argparse.Namespace(
+        study="paper", runs="sac_hopper", small=False, overrides=["env.rk4=mjx"]
+    )
+    expected = plan.make_plan({"study": "paper"}, []).runs["sac_hopper"]
+    assert "seeds=10" in expected and "experiment=tuned_sac_hopper" in expected
+    assert compile_time.configurations(args) == [("paper/sac_hopper", [*expected, "env.rk4=mjx"])]
+    with pytest.raises(SystemExit, match="--runs: 'nope' is not a run of study quick"):
+        compile_time.main(["--study", "quick", "--runs", "nope"])
+    with pytest.raises(SystemExit, match="--study nostudy: study=nostudy is not a study"):
+        compile_time.main(["--study", "nostudy"])
