@@ -454,3 +454,37 @@ def test_sac_normalize_obs_standardises_what_it_acts_on_and_learns_from():
     assert plain.obs_stats is None and set(sac.policy_of(plain)) == {"actor"}
     same_leaves = len(jax.tree.leaves(plain)) == len(jax.tree.leaves(state)) - 3
     assert same_leaves  # the three statistics' leaves are all that normalisation adds
+
+
+@pytest.mark.parametrize("name", ["TF32_TF32_F32_X3", "BF16_BF16_F32_X3"])
+def test_update_precision_sets_the_algorithm_of_every_update_dot_and_of_no_other(name):
+    """algo.update_precision reaches every dot of the gradient updates, their gradients' dots
+    included, in the program a GPU compiles (exported for CUDA here, on the CPU), and no dot
+    outside them: the acting policy's forward pass keeps the process's precision. A CPU run
+    that asks for a tensor-core algorithm is refused in one line before anything is traced."""
+    from jax import export
+
+    from rlbench.config import ConfigError, EnvConfig, RunConfig
+    from rlbench.training import programs
+
+    cfg = dataclasses.replace(SAC_CFG, update_precision=name)
+    state = jax.eval_shape(partial(sac.init, cfg, ENV), jax.random.PRNGKey(0))
+
+    def dots(fn):
+        text = export.export(jax.jit(fn), platforms=["cuda"])(state).mlir_module()
+        return [line for line in text.splitlines() if "stablehlo.dot_general" in line]
+
+    sp = sac_learner.spec(cfg, ENV.action_size)
+    found = dots(lambda s: sac.updates(sp, s))
+    # the critic, actor and temperature steps: forward and backward dots of both networks
+    assert len(found) >= 3 * (len(cfg.actor_hidden) + 1)
+    kind = f"lhs_precision_type = {name[:4].lower()}"
+    assert all(kind in d and "num_primitive_operations = 3" in d for d in found), found[0]
+    plain = sac_learner.spec(SAC_CFG, ENV.action_size)
+    assert not any("algorithm" in d for d in dots(lambda s: sac.updates(plain, s)))
+    acting = dots(lambda s: sac.env_step(sp, ENV, s, False)[0])
+    assert acting and not any("algorithm" in d for d in acting)
+
+    run_cfg = RunConfig(algo="sac", seeds=1, env=EnvConfig(name="pointmass"))
+    with pytest.raises(ConfigError, match=f"algo.update_precision={name} needs a GPU"):
+        programs.prepare(run_cfg, cfg)

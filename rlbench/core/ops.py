@@ -5,9 +5,19 @@ Time-major layout throughout: arrays of shape [T, B] hold T steps of B environme
 
 from __future__ import annotations
 
+import contextlib
+
 import jax
 import jax.numpy as jnp
 import optax
+
+
+def dot_algorithm(name: str):
+    """A context in which the dots traced (and their gradients' dots) use the named
+    ``jax.lax.DotAlgorithmPreset``; ``"process"`` leaves the process's default precision."""
+    if name == "process":
+        return contextlib.nullcontext()
+    return jax.default_matmul_precision(name)
 
 
 def gae(

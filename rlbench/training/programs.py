@@ -41,6 +41,21 @@ def check_memory(run_cfg, algo, algo_cfg, env, num_devices: int) -> None:
         )
 
 
+def check_backend(algo_cfg) -> None:
+    """Refuse a dot algorithm that the backend's compiler lacks (tensor-core algorithms on a
+    CPU) before anything is traced."""
+    import jax
+
+    from rlbench.config.fields import CPU_UPDATE_PRECISIONS
+
+    name = getattr(algo_cfg, "update_precision", "process")
+    if jax.default_backend() == "cpu" and name not in CPU_UPDATE_PRECISIONS:
+        raise ConfigError(
+            f"algo.update_precision={name} needs a GPU (XLA's CPU backend has no tensor-core "
+            f"dots); on a CPU use one of {list(CPU_UPDATE_PRECISIONS)}"
+        )
+
+
 @dataclasses.dataclass
 class Prepared:
     """What a run needs besides its directory, built and checked before the directory is
@@ -62,6 +77,7 @@ def prepare(run_cfg, algo_cfg) -> Prepared:
     except ValueError as e:
         raise ConfigError(str(e)) from None
     algo = algorithms()[run_cfg.algo].load()
+    check_backend(algo_cfg)
     env = envs.from_config(run_cfg.env)
     check_memory(run_cfg, algo, algo_cfg, env, placement.num_devices)
     return Prepared(placement, algo, env)

@@ -14,7 +14,7 @@ from rlbench.config.checks import (
     _widths,
     require,
 )
-from rlbench.config.fields import ACTIVATION_NAMES, option
+from rlbench.config.fields import ACTIVATION_NAMES, UPDATE_PRECISIONS, option
 from rlbench.config.records import OffPolicySchedule
 
 
@@ -52,6 +52,9 @@ class SACConfig(OffPolicySchedule):
     update_unroll: int = option(
         1, "updates per iteration of the compiled update loop (scan unroll)"
     )
+    update_precision: str = option(
+        "process", "dot algorithm of the gradient updates (process: the run's matmul_precision)"
+    )
     actor_hidden: tuple = option(
         (256, 256), "actor hidden widths (the study names none; SAC's usual)"
     )
@@ -88,6 +91,7 @@ class SACConfig(OffPolicySchedule):
         if self.alpha_learning_rate is not None:
             _positive(self, "alpha_learning_rate")
         _one_of(self, "activation", ACTIVATION_NAMES)
+        _one_of(self, "update_precision", UPDATE_PRECISIONS)
         _widths(self, "actor_hidden", "critic_hidden")
         require(
             self.log_every % self.num_envs == 0,

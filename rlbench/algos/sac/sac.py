@@ -20,6 +20,7 @@ from rlbench.algos.sac.config import SACConfig
 from rlbench.algos.sac.learner import Noise, SACLearner, SACSpec, learn, sample_action, spec
 from rlbench.core.buffer import ReplayBuffer, init_buffer, insert, sample, sample_n_step
 from rlbench.core.normalize import RunningStats, apply_stats, init_stats, update_stats
+from rlbench.core.ops import dot_algorithm
 from rlbench.envs import TimeStep, TrainEnv
 
 
@@ -166,7 +167,13 @@ def block_update(sp: SACSpec, learner: SACLearner, xs):
 
 
 def updates(sp: SACSpec, state: SACState):
-    """A vectorised step's updates_per_step updates. -> ((learner, key), metrics [U])."""
+    """A vectorised step's updates_per_step updates, their dots computed with
+    ``algo.update_precision``. -> ((learner, key), metrics [U])."""
+    with dot_algorithm(sp.cfg.update_precision):
+        return _updates(sp, state)
+
+
+def _updates(sp: SACSpec, state: SACState):
     cfg = sp.cfg
     if cfg.block_sampling:
         key, block_key = jax.random.split(state.key)
