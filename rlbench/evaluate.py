@@ -80,8 +80,9 @@ def _evaluate(p, args):
     mjx = None
     if args.mjx_from_summary:
         summary = results.read_summary(args.run_dir)
-        if summary["final_return_mean"] is None:
-            print(f"rlbench.evaluate: {args.run_dir}: every seed diverged; nothing to check")
+        missing = results.no_return(summary)
+        if missing:
+            print(f"rlbench.evaluate: {args.run_dir}: {missing}; nothing to check")
             sys.exit(3)
         mjx = np.asarray(summary["final_return_per_seed"], float)[:, None]
     report, _ = gymnasium_check(run, args.episodes, args.seed, say, mjx, args.workers)

@@ -169,3 +169,15 @@ def test_a_run_is_copied_in_its_committed_form(tmp_path):
     assert "policy.sha256" in got and "policy.msgpack" not in got
     digest = (tmp_path / "digest" / "policy.sha256").read_text().split()[0]
     assert digest == hashlib.sha256(b"weights").hexdigest()
+
+
+def test_a_run_without_a_return_says_whether_its_seeds_diverged_or_had_none_yet():
+    """A run stopped before any training episode ended or any evaluation ran (a SAC warm-up)
+    has no final return without having diverged; only seeds that all diverged are called so."""
+    none_yet = {"final_return_per_seed": [None, None], "diverged_seeds": []}
+    assert results.no_return(none_yet).startswith("no return yet")
+    assert results.no_return({**none_yet, "diverged_seeds": [0, 1]}) == "every seed diverged"
+    assert results.no_return({**none_yet, "diverged_seeds": [1]}).startswith("no return yet")
+    assert results.no_return({"final_return_per_seed": [None, 3.0], "diverged_seeds": [0]}) is None
+    # a summary written before diverged_seeds was recorded keeps the old words
+    assert results.no_return({"final_return_per_seed": [None]}) == "every seed diverged"

@@ -73,7 +73,7 @@ def gait_section(runs: list[dict], th: gaits.GaitThresholds, episodes_of, say=No
         if s["env"] not in SUITE_ENVS or not has_policy:
             continue
         if not finite(r["final"]).size:
-            lines.append(f"- {name(r)}: every seed diverged; no policy to label")
+            lines.append(f"- {name(r)}: {results.no_return(r['summary'])}; no policy to label")
             continue
         if say:
             say(f"gaits: one episode per seed of {name(r)}")

@@ -43,7 +43,7 @@ def table(runs: list[dict]) -> str:
         wall = s["run_seconds"] + s["compile_seconds"]
         if not f.size:
             lines.append(
-                f"| {name(r)} | {s['algo']} | {s['env']} | {s['seeds']} | every seed diverged "
+                f"| {name(r)} | {s['algo']} | {s['env']} | {s['seeds']} | {results.no_return(s)} "
                 f"| | | | | {s['env_steps_per_seed']:,} | {wall:.0f} | | | "
                 f"{s['device']['device_kind']} |"
             )

@@ -96,7 +96,8 @@ class Console:
             f"steps/s | {left / 60:.1f} min left{self.suffix()}"
         )
 
-    def finished(self, summary: dict, wall: dict) -> None:
+    def finished(self, summary: dict, wall: dict, missing: str | None) -> None:
+        """The run's last line; ``missing``: why it has no final return (``results.no_return``)."""
         for row in summary.get("sweep", {}).get("per_value", []):
             values = ", ".join(f"{k}={v:g}" for k, v in row["values"].items())
             mean = row["final_return_mean"]
@@ -109,7 +110,7 @@ class Console:
                 )
             )
         mean, std = summary["final_return_mean"], summary["final_return_std"]
-        result = "every seed diverged" if mean is None else f"final return {mean:.1f} ± {std:.1f}"
+        result = missing if mean is None else f"final return {mean:.1f} ± {std:.1f}"
         self.line(
             f"{result} over {summary.get('trials', summary['seeds'])} "
             f"{'trials' if 'trials' in summary else 'seeds'}; "

@@ -127,6 +127,19 @@ def final_returns(metrics: dict[str, np.ndarray]) -> np.ndarray:
     return np.asarray(out)
 
 
+def no_return(summary: dict) -> str | None:
+    """Why a run's summary has no final return, in words, or None where it has one: every seed
+    diverged, or (a run stopped early, a SAC warm-up say) no seed had ended a training episode
+    or been evaluated yet. Summaries without ``diverged_seeds`` cannot tell the two apart."""
+    final = summary["final_return_per_seed"]
+    if any(x is not None for x in final):
+        return None
+    diverged = summary.get("diverged_seeds")
+    if diverged is None or len(diverged) == len(final):
+        return "every seed diverged"
+    return "no return yet (no episode had ended and no evaluation had run)"
+
+
 def summarize(metrics: dict, done: int, total: int, steps_per_iteration: int, wall: dict) -> dict:
     """The results part of summary.json from a run's metrics ``[seed, iteration]``: final
     returns (null for a seed that diverged), divergence, episodes, steps and seconds."""

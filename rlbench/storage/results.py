@@ -30,6 +30,7 @@ from rlbench.storage.metrics import (  # noqa: F401
     mask_diverged,
     metrics_csv,
     metrics_path,
+    no_return,
     read_metrics,
     summarize,
 )

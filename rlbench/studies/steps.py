@@ -133,7 +133,7 @@ def make_jobs(plan: Plan, built: dict, study_dir: str, predicted: dict | None = 
                 after=(f"{label}/train",),
                 pool="host",
                 env={"JAX_PLATFORMS": "cpu"},
-                skip_reason=lambda d=run_dir: _diverged(d),
+                skip_reason=lambda d=run_dir: _no_return(d),
                 log=os.path.join(logs, f"{label}.check.log"),
             )
         )
@@ -148,7 +148,7 @@ def make_jobs(plan: Plan, built: dict, study_dir: str, predicted: dict | None = 
                     after=(f"{label}/train",),
                     # MJX episodes by the thousand: the device's work, in a training slot freed
                     pool="device",
-                    skip_reason=lambda d=run_dir: _diverged(d),
+                    skip_reason=lambda d=run_dir: _no_return(d),
                     log=os.path.join(logs, f"{label}.robustness.log"),
                 )
             )
@@ -178,12 +178,11 @@ def make_jobs(plan: Plan, built: dict, study_dir: str, predicted: dict | None = 
 _CHECK_FILES = (layout.GYMNASIUM_EVAL, layout.EPISODES)
 
 
-def _diverged(run_dir: str) -> str | None:
+def _no_return(run_dir: str) -> str | None:
     from rlbench.storage import results
 
-    if results.read_summary(run_dir)["final_return_mean"] is None:
-        return "every seed diverged; no Gymnasium check or video"
-    return None
+    missing = results.no_return(results.read_summary(run_dir))
+    return f"{missing}; no Gymnasium check or video" if missing else None
 
 
 def _check_workers(plan: Plan) -> int:
