@@ -123,19 +123,33 @@ def count_kernels(trace_dir: str) -> dict:
     return {"kernels": kernels, "copies": copies, "kernel_us": kernel_us}
 
 
-def part_updates(args, variants, out_dir: str) -> list[dict]:
+def part_updates(args, variants, out_dir: str):
+    """Yields one row per variant as it is measured (a variant XLA refuses yields its error, and
+    the next variant still runs)."""
     import jax
     import numpy as np
 
     from rlbench import envs
 
-    rows = []
     for name, extra in variants:
         run_cfg, cfg = compose([*args.base, *extra, f"seeds={args.seeds}"])
         env = envs.from_config(run_cfg.env)
         program = updates_program(cfg, env, args.blocks)
         t0 = time.perf_counter()
-        compiled = program.lower(warm_state(cfg, env, args.seeds)).compile()
+        try:
+            compiled = program.lower(warm_state(cfg, env, args.seeds)).compile()
+        except Exception as e:  # noqa: BLE001 - an algorithm this card or XLA cannot run
+            error = f"{type(e).__name__}: {str(e).splitlines()[0][:300]}"
+            print(f"{name}: not compiled: {error}", file=sys.stderr, flush=True)
+            yield {
+                "part": "updates",
+                "label": args.label,
+                "variant": name,
+                "overrides": extra,
+                "seeds": args.seeds,
+                "error": error,
+            }
+            continue
         compile_s = time.perf_counter() - t0
         times = []
         state = warm_state(cfg, env, args.seeds)
@@ -163,9 +177,8 @@ def part_updates(args, variants, out_dir: str) -> list[dict]:
             row["kernels_per_update"] = k["kernels"] and k["kernels"] / n_updates
             row["copies_per_update"] = k["copies"] and k["copies"] / n_updates
             row["us_per_kernel"] = k["kernels"] and k["kernel_us"] / k["kernels"]
-        rows.append(row)
         print(f"{name}: {row['us_per_update']:.1f} us/update", file=sys.stderr, flush=True)
-    return rows
+        yield row
 
 
 def part_train(args, overrides: list[str], out_dir: str) -> dict:
