@@ -271,12 +271,14 @@ def main(argv=None):
     out = args.out or f"benchmarks/results/sac_speed_{card}.json"
     out_dir = os.path.dirname(os.path.abspath(out))
     record = json.load(open(out)) if os.path.exists(out) else {"rows": []}
-    record.update(environment_record(sys.argv))
+    env_record = environment_record(sys.argv)
+    record.update(env_record)  # the latest writer's; each row keeps its own process's below
+    provenance = {k: env_record[k] for k in ("command", "xla_flags", "git_revision", "date")}
     parts = args.parts.split(",")
     train_overrides = [*args.base, *filter(None, args.train_variant.split(","))]
 
     def save(row):
-        record["rows"].append(row)
+        record["rows"].append({**row, **provenance})
         from rlbench.storage.results import write_json
 
         write_json(out, record)

@@ -129,9 +129,10 @@ def test_every_plan_composes(plan):
 
 def test_sac_speed_small(tmp_path):
     """Every part of the SAC speed benchmark at probe size: updates per variant, a run through
-    rlbench's driver, and Brax's sac.train beside rlbench's at the same steps."""
+    rlbench's driver, and Brax's sac.train beside rlbench's at the same steps; a variant XLA
+    refuses (a tensor-core dot algorithm on the CPU) records its error and the next one runs."""
     path = tmp_path / "sac_speed.json"
-    variants = "block:algo.block_sampling=true,algo.update_unroll=2"
+    variants = "tf32x3:algo.update_precision=TF32_TF32_F32_X3;block:algo.block_sampling=true,algo.update_unroll=2"
     _run(
         [os.path.join(ROOT, "benchmarks", "sac_speed.py"), "--small", "--variants", variants]
         + ["--train-variant", "algo.block_sampling=true", "--out", str(path)],
@@ -141,6 +142,10 @@ def test_sac_speed_small(tmp_path):
     assert record["device"] and record["command"] and record["git_revision"] and record["date"]
     rows = {r["part"] + ":" + r.get("variant", ""): r for r in record["rows"]}
     assert rows["updates:block"]["us_per_update"] > 0
+    assert "not supported" in rows["updates:tf32x3"]["error"]
+    assert "us_per_update" not in rows["updates:tf32x3"]
+    for row in record["rows"]:  # each row names the process that measured it
+        assert row["command"] and row["git_revision"] and "xla_flags" in row
     train, brax = rows["train:"], rows["brax:"]
     assert train["rlbench_train_s"] > 0 and train["env_steps_per_seed"] == 1200
     assert brax["brax_train_s"] > 0 and brax["ratio"] == brax["rlbench_s"] / brax["brax_train_s"]
