@@ -181,3 +181,37 @@ def test_a_run_without_a_return_says_whether_its_seeds_diverged_or_had_none_yet(
     assert results.no_return({"final_return_per_seed": [None, 3.0], "diverged_seeds": [0]}) is None
     # a summary written before diverged_seeds was recorded keeps the old words
     assert results.no_return({"final_return_per_seed": [None]}) == "every seed diverged"
+
+
+def test_each_swept_value_without_a_return_says_why_from_its_own_seeds(capsys):
+    """A swept run's values, 2 seeds each (trials 0-1, 2-3, 4-5): the first has returns, the
+    second's seeds both diverged, the third's had none yet; the run's lines say so per value."""
+    from rlbench.runtime.console import Console
+
+    per_value = [
+        {"values": {"algo.learning_rate": lr}, "final_returns": finals}
+        for lr, finals in ((1e-3, [1.0, 3.0]), (1e-2, [None, None]), (1e-4, [None, None]))
+    ]
+    for row in per_value:
+        ok = [x for x in row["final_returns"] if x is not None]
+        row["final_return_mean"] = sum(ok) / len(ok) if ok else None
+        row["final_return_std"] = 1.0 if ok else None
+    summary = {
+        "seeds": 2,
+        "trials": 6,
+        "final_return_per_seed": [1.0, 3.0, None, None, None, None],
+        "final_return_mean": 2.0,
+        "final_return_std": 1.0,
+        "diverged_seeds": [2, 3],
+        "env_steps_per_second": 10.0,
+        "sweep": {"per_value": per_value},
+    }
+    why = results.no_return_per_value(summary)
+    assert why[0] is None and why[1] == "every seed diverged" and why[2].startswith("no return yet")
+    assert results.no_return_per_value({"seeds": 2, "final_return_per_seed": [1.0]}) == []
+    Console(prefix="").finished(summary, {"compile_seconds": 1.0, "run_seconds": 2.0}, None, why)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0] == "algo.learning_rate=0.001: final return 2.0 ± 1.0"
+    assert lines[1] == "algo.learning_rate=0.01: every seed diverged"
+    assert lines[2].startswith("algo.learning_rate=0.0001: no return yet")
+    assert lines[3].startswith("final return 2.0 ± 1.0 over 6 trials")

@@ -96,18 +96,18 @@ class Console:
             f"steps/s | {left / 60:.1f} min left{self.suffix()}"
         )
 
-    def finished(self, summary: dict, wall: dict, missing: str | None) -> None:
-        """The run's last line; ``missing``: why it has no final return (``results.no_return``)."""
-        for row in summary.get("sweep", {}).get("per_value", []):
+    def finished(
+        self, summary: dict, wall: dict, missing: str | None, missing_per_value: list
+    ) -> None:
+        """The run's last line, after a line per swept value; ``missing`` and
+        ``missing_per_value``: why the run, and each value, has no final return
+        (``results.no_return`` and ``results.no_return_per_value``)."""
+        rows = summary.get("sweep", {}).get("per_value", [])
+        for row, why in zip(rows, missing_per_value, strict=True):
             values = ", ".join(f"{k}={v:g}" for k, v in row["values"].items())
-            mean = row["final_return_mean"]
+            mean, std = row["final_return_mean"], row["final_return_std"]
             self.line(
-                f"{values}: "
-                + (
-                    "every seed diverged"
-                    if mean is None
-                    else f"final return {mean:.1f} ± {row['final_return_std']:.1f}"
-                )
+                f"{values}: " + (why if mean is None else f"final return {mean:.1f} ± {std:.1f}")
             )
         mean, std = summary["final_return_mean"], summary["final_return_std"]
         result = missing if mean is None else f"final return {mean:.1f} ± {std:.1f}"

@@ -140,6 +140,20 @@ def no_return(summary: dict) -> str | None:
     return "no return yet (no episode had ended and no evaluation had run)"
 
 
+def no_return_per_value(summary: dict) -> list[str | None]:
+    """``no_return`` for each value (combination) of a swept run, in ``sweep.per_value``'s order,
+    from its own seeds' returns and divergences; [] for a plain run."""
+    per_value = summary.get("sweep", {}).get("per_value", [])
+    seeds, diverged = summary["seeds"], summary.get("diverged_seeds")
+    out = []
+    for v, row in enumerate(per_value):
+        own = {"final_return_per_seed": row["final_returns"]}
+        if diverged is not None:  # trial indices: value v holds trials v * seeds ... + seeds - 1
+            own["diverged_seeds"] = [i - v * seeds for i in diverged if 0 <= i - v * seeds < seeds]
+        out.append(no_return(own))
+    return out
+
+
 def summarize(metrics: dict, done: int, total: int, steps_per_iteration: int, wall: dict) -> dict:
     """The results part of summary.json from a run's metrics ``[seed, iteration]``: final
     returns (null for a seed that diverged), divergence, episodes, steps and seconds."""

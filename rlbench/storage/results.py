@@ -31,6 +31,7 @@ from rlbench.storage.metrics import (  # noqa: F401
     metrics_csv,
     metrics_path,
     no_return,
+    no_return_per_value,
     read_metrics,
     summarize,
 )

@@ -179,7 +179,9 @@ def _execute(run_cfg, algo_cfg, run_dir, console, resume, command, flag, prepare
     summary.update(sweep.summary(run_cfg, summary["final_return_per_seed"]))
     if main_process:
         results.write_json(os.path.join(run_dir, layout.SUMMARY), summary)
-    console.finished(summary, record.wall, results.no_return(summary))
+    console.finished(
+        summary, record.wall, results.no_return(summary), results.no_return_per_value(summary)
+    )
     return summary
 
 
