@@ -15,6 +15,7 @@ import os
 import numpy as np
 
 from rlbench.analysis import stats
+from rlbench.storage import results
 from rlbench.storage.results import write_png
 
 # the Gymnasium check's per-seed lists a view keeps for its own seeds
@@ -44,15 +45,13 @@ def views(run: dict) -> list[dict]:
         return [run]
     seeds, base = s["seeds"], os.path.basename(os.path.normpath(run["dir"]))
     out = []
-    for v, row in enumerate(sweep["per_value"]):
+    for v, (row, own) in enumerate(
+        zip(sweep["per_value"], results.per_value_seeds(s), strict=True)
+    ):
         rows = slice(v * seeds, (v + 1) * seeds)
         summary = {
             **s,
-            "final_return_per_seed": s["final_return_per_seed"][rows],
-            "episodes_per_seed": s["episodes_per_seed"][rows],
-            "diverged_seeds": [
-                i - v * seeds for i in s["diverged_seeds"] if rows.start <= i < rows.stop
-            ],
+            **own,
             # the program's wall-clock and rate are shared by all its trials
             "run_seconds": s["run_seconds"] / len(sweep["per_value"]),
             "compile_seconds": s["compile_seconds"] / len(sweep["per_value"]),

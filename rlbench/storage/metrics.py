@@ -140,18 +140,27 @@ def no_return(summary: dict) -> str | None:
     return "no return yet (no episode had ended and no evaluation had run)"
 
 
-def no_return_per_value(summary: dict) -> list[str | None]:
-    """``no_return`` for each value (combination) of a swept run, in ``sweep.per_value``'s order,
-    from its own seeds' returns and divergences; [] for a plain run."""
-    per_value = summary.get("sweep", {}).get("per_value", [])
-    seeds, diverged = summary["seeds"], summary.get("diverged_seeds")
+PER_TRIAL = ("final_return_per_seed", "episodes_per_seed")  # summary lists with a row per trial
+
+
+def per_value_seeds(summary: dict) -> list[dict]:
+    """Each value (combination) of a swept run, in ``sweep.per_value``'s order, as the summary
+    fields of the trials it holds: ``final_return_per_seed``, ``episodes_per_seed`` and
+    ``diverged_seeds`` (renumbered from 0), those the summary has; [] for a plain run."""
+    seeds = summary["seeds"]
     out = []
-    for v, row in enumerate(per_value):
-        own = {"final_return_per_seed": row["final_returns"]}
-        if diverged is not None:  # trial indices: value v holds trials v * seeds ... + seeds - 1
-            own["diverged_seeds"] = [i - v * seeds for i in diverged if 0 <= i - v * seeds < seeds]
-        out.append(no_return(own))
+    for v in range(len(summary.get("sweep", {}).get("per_value", []))):
+        lo, hi = v * seeds, (v + 1) * seeds  # value v holds trials lo ... hi - 1
+        own = {k: summary[k][lo:hi] for k in PER_TRIAL if k in summary}
+        if "diverged_seeds" in summary:
+            own["diverged_seeds"] = [i - lo for i in summary["diverged_seeds"] if lo <= i < hi]
+        out.append(own)
     return out
+
+
+def no_return_per_value(summary: dict) -> list[str | None]:
+    """``no_return`` for each value of a swept run (``per_value_seeds``); [] for a plain run."""
+    return [no_return(own) for own in per_value_seeds(summary)]
 
 
 def summarize(metrics: dict, done: int, total: int, steps_per_iteration: int, wall: dict) -> dict:

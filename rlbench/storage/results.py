@@ -32,6 +32,7 @@ from rlbench.storage.metrics import (  # noqa: F401
     metrics_path,
     no_return,
     no_return_per_value,
+    per_value_seeds,
     read_metrics,
     summarize,
 )
