@@ -164,7 +164,7 @@ def replaced_section() -> list[str]:
         "a run kept for its curve (stopped runs, a same-card timing reference) or a byte-identical "
         "twin (`determinism_.../deterministic_b` has `deterministic_a`'s digest, which is the "
         "determinism claim). Its Gymnasium column is its replay as recorded. The results folder is "
-        "held to 22 MiB (`tests/test_results.py`) so that a GPU call carries it; "
+        "held to 28 MiB (`tests/test_results.py`) so that a GPU call carries it; "
         "`benchmarks/commit_run.py` copies a run in its committed form.",
         "",
         "### Replaced runs",
@@ -269,7 +269,7 @@ def study_section() -> list[str]:
 
 
 def render() -> str:
-    from benchmarks import fast_sac_doc, robustness_doc, shape_doc
+    from benchmarks import fast_sac_doc, robustness_doc, shape_doc, suite_doc
 
     return "\n".join(
         [
@@ -280,6 +280,7 @@ def render() -> str:
             "",
             *replaced_section(),
             *study_section(),
+            *suite_doc.suite_section(),
             *fast_sac_doc.pair_section(),
             *fast_sac_doc.diagnosis_section(),
             *shape_doc.shape_section(),

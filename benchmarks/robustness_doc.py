@@ -7,14 +7,20 @@ import os
 
 from benchmarks.results_doc import RESULTS, ROOT, _read
 
-ROBUSTNESS = "robustness_cpu"  # rlbench.robustness --out of the runs below: tables, figures
-# the runs it covered, in its order; each keeps its whole record in <run>/robustness.json (the
-# --out folder's combined robustness.json is the same four records, so it is not kept twice)
-ROBUSTNESS_RUNS = (
-    "runs/tuned_ppo_hopper_15m_4x8_h100",
-    "studies/paper_10_h100/sac_hopper",
-    "runs/tuned_ppo_halfcheetah_std0135_h100",
-    "studies/paper_10_h100/sac_halfcheetah",
+# each rlbench.robustness --out folder (its tables and figures) and the runs it covered, in its
+# order; each run keeps its whole record in <run>/robustness.json (the folder's combined
+# robustness.json is the same records, so it is not kept twice)
+ROBUSTNESS_SETS = (
+    (
+        "robustness_cpu",
+        (
+            "runs/tuned_ppo_hopper_15m_4x8_h100",
+            "studies/paper_10_h100/sac_hopper",
+            "runs/tuned_ppo_halfcheetah_std0135_h100",
+            "studies/paper_10_h100/sac_halfcheetah",
+        ),
+    ),
+    ("robustness_suite_cpu", ("runs/suite_h200/walker2d_ppo", "runs/suite_h200/walker2d_sac")),
 )
 ROBUSTNESS_CHECK = "robustness_gymnasium_cpu.json"  # benchmarks/robustness_gymnasium.py
 
@@ -22,25 +28,30 @@ ROBUSTNESS_CHECK = "robustness_gymnasium_cpu.json"  # benchmarks/robustness_gymn
 def robustness_section() -> list[str]:
     """The committed runs' robustness (``python -m rlbench.robustness ... --out``): a figure per
     environment, a row per run and perturbation, and the Gymnasium replays of some settings."""
-    paths = [os.path.join(RESULTS, r, "robustness.json") for r in ROBUSTNESS_RUNS]
-    if not all(os.path.exists(p) for p in paths):
+    sets = []  # (folder, its records) of each set whose every run has its record
+    for folder, runs in ROBUSTNESS_SETS:
+        paths = [os.path.join(RESULTS, r, "robustness.json") for r in runs]
+        if all(os.path.exists(p) for p in paths):
+            sets.append((folder, [_read(p) for p in paths]))
+    if not sets:
         return []
-    records = [_read(p) for p in paths]
+    records = [r for _, rs in sets for r in rs]
+    folders = ", ".join(f"[{f}/](../benchmarks/results/{f}/)" for f, _ in sets)
     lines = [
         "## Robustness to perturbed physics",
         "",
         "Each seed's final policy on bodies perturbed one way at a time, 10 deterministic MJX "
         "episodes per seed and setting, mean over seeds of each seed's mean return "
         f"([methods](methods.md#robustness-to-perturbed-physics); records "
-        f"in each run's directory, tables and figures in [{ROBUSTNESS}/](../benchmarks/results/"
-        f"{ROBUSTNESS}/)).",
+        f"in each run's directory, tables and figures in {folders}).",
         "",
     ]
-    for env in dict.fromkeys(r["env"] for r in records):
-        lines += [
-            f"![robustness on {env}](../benchmarks/results/{ROBUSTNESS}/robustness_{env}.png)",
-            "",
-        ]
+    for folder, rs in sets:
+        for env in dict.fromkeys(r["env"] for r in rs):
+            lines += [
+                f"![robustness on {env}](../benchmarks/results/{folder}/robustness_{env}.png)",
+                "",
+            ]
     lines += [
         "Share of the nominal return kept, averaged over the four physical perturbations (mass, "
         "friction, actuator gain, gravity) at each distance from nominal, and under observation "
