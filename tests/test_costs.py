@@ -183,3 +183,24 @@ def test_the_table_round_trips_and_an_unreadable_one_is_empty(tmp_path, monkeypa
     (tmp_path / "bad.json").write_text("{not json")
     assert costs.load(str(tmp_path / "bad.json")) == {}
     assert costs.load(str(tmp_path / "missing.json")) == {}
+
+
+def test_the_gpu_defaults_predict_the_study_sac_run_alone_on_an_h100():
+    """With no table, the structural model's GPU latencies give the study SAC's 5-seed Hopper
+    run (1M steps, 64 environments x 64 updates, 6 evaluations) about the training seconds it
+    took alone on an H100 (benchmarks/results/sac_speed_h100.json's whole run): its updates and
+    its physics each hold about half of them, so a default that left either out errs by 2x."""
+    import json
+    import os
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    with open(os.path.join(root, "benchmarks", "results", "sac_speed_h100.json")) as f:
+        [run] = [r for r in json.load(f)["rows"] if r["part"] == "train"]
+    run_cfg, cfg = built("experiment=tuned_sac_hopper")
+    assert run_cfg.seeds == run["seeds"] == 5 and cfg.total_steps >= run["env_steps_per_seed"]
+    got = costs.predict(run_cfg, cfg, "NVIDIA H100 80GB HBM3", {})
+    assert got.source == "model"
+    np.testing.assert_allclose(got.train_s, run["rlbench_train_s"], rtol=0.1)
+    updates, steps_ = costs._sequential(costs._shape(run_cfg, cfg, cfg.num_iterations))
+    physics = steps_ * costs.DEFAULTS["gpu"]["env_step"]
+    assert 0.3 < physics / got.train_s < 0.7

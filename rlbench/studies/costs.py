@@ -26,9 +26,13 @@ from rlbench.config.records import OffPolicySchedule
 
 # seconds per sequential call where the table knows nothing of a device: a gradient update, a
 # vectorised environment step; compile seconds per run. GPU values are the H100's: the study
-# SAC's update (sac_speed_h100.json, 267 us) and the 10-seed study's runs (paper_10_h100).
+# SAC's update (sac_speed_h100.json, 267 us), Hopper's step with the capped solver (9.9 ms for
+# one environment, 18.7 ms for 1,024: physics_h100_solver_4x8.json; 16.7 ms for the study SAC's
+# 64 on an H200: physics_h200_hopper_64.json) and the 10-seed study's compiles (paper_10_h100).
+# Together they predict the study SAC's 5-seed Hopper run alone on an H100 (sac_speed_h100.json,
+# 600 s of training) to 1% (tests/test_costs.py).
 DEFAULTS = {
-    "gpu": {"update": 2.7e-4, "env_step": 4e-4, "compile": 120.0},
+    "gpu": {"update": 2.7e-4, "env_step": 1.5e-2, "compile": 120.0},
     "cpu": {"update": 2e-3, "env_step": 3e-3, "compile": 40.0},
 }
 # options that set no shape and no loop length: runs differing only in them cost the same
