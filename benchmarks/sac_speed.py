@@ -11,7 +11,8 @@ Parts (each appends its rows to ``--out``, default benchmarks/results/sac_speed_
   ``--blocks`` vectorised steps' updates alone (no environment step) on a full buffer, over
   ``--seeds`` seeds; the median seconds per call over ``--repeats`` calls -> microseconds per
   update; with ``--trace``, a ``jax.profiler`` trace of one call, parsed into device kernels (and
-  memory copies) per update and microseconds per kernel.
+  memory copies) per update, microseconds per kernel, and each XLA op's launches and
+  microseconds per update (``kernels_by_op``: which ops the update's chain is made of).
 - ``train``: the tuned SAC preset (``--preset``) for ``--train-steps`` steps over ``--seeds``
   seeds through rlbench's own driver: training and compile seconds, final returns.
 - ``brax``: rlbench and Brax's ``sac.train`` each for ``--brax-steps`` steps, one seed, same
@@ -96,10 +97,13 @@ def updates_program(cfg, env, blocks: int):
 
 def count_kernels(trace_dir: str) -> dict:
     """Device kernels and memory copies in a jax.profiler trace (perfetto JSON): GPU stream
-    events. None where the trace holds no device streams (a CPU)."""
+    events, and ``by_op``: per XLA op (the event's ``hlo_op``, else its kernel name) its kernel
+    name, launches and summed microseconds, longest first. None where the trace holds no device
+    streams (a CPU)."""
+    none = {"kernels": None, "copies": None, "kernel_us": None, "by_op": None}
     paths = glob.glob(os.path.join(trace_dir, "**", "perfetto_trace.json.gz"), recursive=True)
     if not paths:
-        return {"kernels": None, "copies": None, "kernel_us": None}
+        return none
     trace = json.loads(gzip.open(sorted(paths)[-1]).read())
     events = trace if isinstance(trace, list) else trace.get("traceEvents", [])
     procs = {e["pid"]: e["args"]["name"] for e in events if e.get("name") == "process_name"}
@@ -108,6 +112,7 @@ def count_kernels(trace_dir: str) -> dict:
     }
     kernels = copies = 0
     kernel_us = 0.0
+    by_op: dict = {}
     for e in events:
         if e.get("ph") != "X" or "GPU" not in procs.get(e["pid"], ""):
             continue
@@ -115,12 +120,32 @@ def count_kernels(trace_dir: str) -> dict:
             continue
         if "emcpy" in e["name"] or "emset" in e["name"]:
             copies += 1
-        else:
-            kernels += 1
-            kernel_us += float(e.get("dur", 0.0))
+            continue
+        kernels += 1
+        us = float(e.get("dur", 0.0))
+        kernel_us += us
+        op = (e.get("args") or {}).get("hlo_op") or e["name"]
+        entry = by_op.setdefault(op, {"op": op, "kernel": e["name"], "launches": 0, "us": 0.0})
+        entry["launches"] += 1
+        entry["us"] += us
     if kernels == 0:
-        return {"kernels": None, "copies": None, "kernel_us": None}
-    return {"kernels": kernels, "copies": copies, "kernel_us": kernel_us}
+        return none
+    ranked = sorted(by_op.values(), key=lambda x: -x["us"])
+    return {"kernels": kernels, "copies": copies, "kernel_us": kernel_us, "by_op": ranked}
+
+
+def per_update(by_op: list[dict], n_updates: int, top: int = 120) -> list[dict]:
+    """``count_kernels``' ``by_op`` over one call of ``n_updates`` updates, as launches and
+    microseconds per update, the ``top`` longest ops."""
+    return [
+        {
+            "op": x["op"],
+            "kernel": x["kernel"][:120],
+            "launches_per_update": x["launches"] / n_updates,
+            "us_per_update": x["us"] / n_updates,
+        }
+        for x in by_op[:top]
+    ]
 
 
 def part_updates(args, variants, out_dir: str):
@@ -177,6 +202,7 @@ def part_updates(args, variants, out_dir: str):
             row["kernels_per_update"] = k["kernels"] and k["kernels"] / n_updates
             row["copies_per_update"] = k["copies"] and k["copies"] / n_updates
             row["us_per_kernel"] = k["kernels"] and k["kernel_us"] / k["kernels"]
+            row["kernels_by_op"] = k["by_op"] and per_update(k["by_op"], n_updates)
         print(f"{name}: {row['us_per_update']:.1f} us/update", file=sys.stderr, flush=True)
         yield row
 

@@ -151,6 +151,75 @@ def test_sac_speed_small(tmp_path):
     assert brax["brax_train_s"] > 0 and brax["ratio"] == brax["rlbench_s"] / brax["brax_train_s"]
 
 
+def test_a_gpu_trace_is_counted_per_kernel_and_per_xla_op(tmp_path):
+    """sac_speed.py's trace reader on a perfetto trace as jax.profiler writes it for a GPU: only
+    the GPU's stream events count, copies apart; each XLA op's launches and microseconds are
+    summed, longest first, and divided per update."""
+    import gzip
+
+    sys.path.insert(0, ROOT)
+    from benchmarks.sac_speed import count_kernels, per_update
+
+    gpu, host = 1, 2
+
+    def kernel(name, dur, op=None, tid=7, pid=gpu):
+        return {
+            "ph": "X",
+            "pid": pid,
+            "tid": tid,
+            "name": name,
+            "dur": dur,
+            "ts": 0,
+            "args": {"hlo_op": op} if op else {},
+        }
+
+    events = [
+        {"name": "process_name", "pid": gpu, "args": {"name": "/device:GPU:0"}},
+        {"name": "process_name", "pid": host, "args": {"name": "/host:CPU"}},
+        {"name": "thread_name", "pid": gpu, "tid": 7, "args": {"name": "Stream #13(Compute)"}},
+        {"name": "thread_name", "pid": gpu, "tid": 8, "args": {"name": "XLA Ops"}},
+        {"name": "thread_name", "pid": host, "tid": 9, "args": {"name": "Stream #1"}},
+    ]
+    for _ in range(2):  # two updates
+        events += [
+            kernel("sm90_xmma_gemm_f32f32", 5.0, "dot.3"),
+            kernel("sm90_xmma_gemm_f32f32", 3.0, "dot.7"),
+            kernel("loop_add_fusion", 1.0, "fusion.2"),
+            kernel("loop_add_fusion", 1.0, "fusion.2", tid=8),  # not a stream: an op span
+            kernel("Memcpy DtoD", 2.0),
+            kernel("cpu_kernel", 9.0, "dot.3", tid=9, pid=host),  # not the GPU
+        ]
+    events.append(kernel("unnamed_kernel", 0.5))
+    d = tmp_path / "plugins" / "profile" / "run"
+    d.mkdir(parents=True)
+    with gzip.open(d / "perfetto_trace.json.gz", "wt") as f:
+        json.dump({"traceEvents": events}, f)
+    k = count_kernels(str(tmp_path))
+    assert (k["kernels"], k["copies"], k["kernel_us"]) == (7, 2, 18.5)
+    assert [(x["op"], x["launches"], x["us"]) for x in k["by_op"]] == [
+        ("dot.3", 2, 10.0),
+        ("dot.7", 2, 6.0),
+        ("fusion.2", 2, 2.0),
+        ("unnamed_kernel", 1, 0.5),
+    ]
+    rows = per_update(k["by_op"], 2, top=2)
+    assert rows == [
+        {
+            "op": "dot.3",
+            "kernel": "sm90_xmma_gemm_f32f32",
+            "launches_per_update": 1.0,
+            "us_per_update": 5.0,
+        },
+        {
+            "op": "dot.7",
+            "kernel": "sm90_xmma_gemm_f32f32",
+            "launches_per_update": 1.0,
+            "us_per_update": 3.0,
+        },
+    ]
+    assert count_kernels(str(tmp_path / "nothing"))["by_op"] is None
+
+
 def test_seeds_small(tmp_path):
     path = tmp_path / "seeds.json"
     script = os.path.join(ROOT, "benchmarks", "seeds.py")
