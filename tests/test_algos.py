@@ -267,6 +267,42 @@ def test_sac_update_is_its_three_steps_and_the_target_update():
         np.testing.assert_array_equal(g, w)
 
 
+@pytest.mark.parametrize("noise", [False, True], ids=["keys", "noise drawn ahead"])
+def test_the_shared_actor_pass_is_the_same_update(noise):
+    """algo.shared_actor_pass=true: one actor forward over [next_obs; obs] and the actor's
+    gradient pulled back through it give the update the two separate passes give (the same
+    arithmetic in other batch shapes: float32 rounding apart), for keys and for noise drawn
+    ahead; and ten updates in a row stay together."""
+    from rlbench.core.buffer import sample
+
+    state = sac.init(SAC_CFG, ENV, jax.random.PRNGKey(7))
+    warm, _ = jax.jit(partial(sac.update, SAC_CFG, ENV))(state, 0)
+    shared_cfg = dataclasses.replace(SAC_CFG, shared_actor_pass=True)
+    sp, shared = (sac_learner.spec(c, ENV.action_size) for c in (SAC_CFG, shared_cfg))
+
+    def updates(spec, learner, key):
+        def one(learner, k):
+            sample_key, critic_key, actor_key = jax.random.split(k, 3)
+            batch = sample(warm.buffer, sample_key, SAC_CFG.batch_size)
+            if noise:
+                eps = jax.random.normal(critic_key, (2, SAC_CFG.batch_size, ENV.action_size))
+                critic_key, actor_key = sac_learner.Noise(eps[0]), sac_learner.Noise(eps[1])
+            return sac_learner.learn(spec, learner, batch, critic_key, actor_key)
+
+        return jax.lax.scan(one, learner, jax.random.split(key, 10))
+
+    want, want_m = jax.jit(partial(updates, sp))(warm.learner, warm.key)
+    got, got_m = jax.jit(partial(updates, shared))(warm.learner, warm.key)
+    assert set(got_m) == set(want_m)
+    for k in want_m:
+        np.testing.assert_allclose(got_m[k], want_m[k], rtol=1e-4, atol=1e-5, err_msg=k)
+    for g, w in zip(jax.tree.leaves(got), jax.tree.leaves(want), strict=True):
+        np.testing.assert_allclose(g, w, rtol=1e-4, atol=1e-5)
+    # and the option changes the update at all: a learner that skipped the actor's step differs
+    moved = jax.tree.leaves(want.actor_params)[0] - jax.tree.leaves(warm.learner.actor_params)[0]
+    assert np.abs(moved).max() > 1e-4
+
+
 def test_memory_estimates_count_the_state_as_eval_shape_sees_it(monkeypatch, tmp_path):
     """A seed's bytes are its state's (the replay buffer dominates SAC's: 1M transitions of
     2 obs + action + reward + done as float32) plus working arrays; a run that would not fit

@@ -52,6 +52,11 @@ class SACConfig(OffPolicySchedule):
     update_unroll: int = option(
         1, "updates per iteration of the compiled update loop (scan unroll)"
     )
+    # the critics' target and the actor's step both run the actor on the same minibatch before
+    # it moves: one pass over both observation sets computes the two with 3 fewer dots per update
+    shared_actor_pass: bool = option(
+        False, "one actor pass over a minibatch's next and current observations per update"
+    )
     update_precision: str = option(
         "process", "dot algorithm of the gradient updates (process: the run's matmul_precision)"
     )

@@ -88,23 +88,41 @@ class Noise(NamedTuple):
     eps: jax.Array
 
 
-def sample_action(actor, params, obs: jax.Array, source) -> tuple[jax.Array, jax.Array]:
-    """obs [..., D] -> (action in (-1, 1) [..., A], log pi(action|obs) [...]), reparameterised;
-    ``source`` is a key, or ``Noise`` drawn ahead (the same distribution, in closed form)."""
-    mean, log_std = actor.apply(params, obs)
+class Drawn(NamedTuple):
+    """A policy draw already made (the shared actor pass): action [..., A], its log pi [...]."""
+
+    action: jax.Array
+    log_prob: jax.Array
+
+
+def sample_from(mean: jax.Array, log_std: jax.Array, source) -> tuple[jax.Array, jax.Array]:
+    """mean, log_std [..., A] of the pre-tanh Gaussian -> (action in (-1, 1) [..., A], log
+    pi(action) [...]), reparameterised; ``source`` is a key, or ``Noise`` drawn ahead (the same
+    distribution, in closed form)."""
     if isinstance(source, Noise):
         return ops.tanh_gaussian_sample(mean, log_std, source.eps)
     return policy_distribution(mean, log_std).sample_and_log_prob(seed=source)
+
+
+def sample_action(actor, params, obs: jax.Array, source) -> tuple[jax.Array, jax.Array]:
+    """obs [..., D] -> (action in (-1, 1) [..., A], log pi(action|obs) [...]) of the actor at
+    ``params`` (``sample_from``)."""
+    mean, log_std = actor.apply(params, obs)
+    return sample_from(mean, log_std, source)
 
 
 def soft_target(sp: SACSpec, target_q, learner: SACLearner, batch: dict, source) -> jax.Array:
     """The soft Bellman target [B]: reward plus the discounted smallest target Q at the actor's
     next action, less alpha times its log-probability; batch leaves [B, ...], with a
     per-transition ``discount`` [B] for n-step returns (else gamma). ``target_q(obs, action)``
-    -> [K, B], the K target critics (the twin's two; one for a single-Q ablation)."""
-    next_action, next_log_prob = sample_action(
-        sp.actor, learner.actor_params, batch["next_obs"], source
-    )
+    -> [K, B], the K target critics (the twin's two; one for a single-Q ablation); ``source``:
+    a key or ``Noise`` for the next actions, or the next actions ``Drawn`` already."""
+    if isinstance(source, Drawn):
+        next_action, next_log_prob = source
+    else:
+        next_action, next_log_prob = sample_action(
+            sp.actor, learner.actor_params, batch["next_obs"], source
+        )
     next_q = target_q(batch["next_obs"], next_action)
     return ops.sac_critic_target(
         batch["reward"],
@@ -128,13 +146,19 @@ def critic_loss(sp: SACSpec, critic_params, learner: SACLearner, batch: dict, so
     return loss, q.mean()
 
 
-def actor_loss(sp: SACSpec, actor_params, learner: SACLearner, obs: jax.Array, source):
-    """E[alpha log pi(a|s) - min_i Q_i(s, a)] with a reparameterised; obs [B, D].
-    -> (loss [], log pi [B])."""
-    action, log_prob = sample_action(sp.actor, actor_params, obs, source)
+def policy_objective(sp: SACSpec, mean, log_std, learner: SACLearner, obs: jax.Array, source):
+    """E[alpha log pi(a|s) - min_i Q_i(s, a)] for a drawn from the actor's output (mean,
+    log_std) [B, A] at obs [B, D], reparameterised. -> (loss [], log pi [B])."""
+    action, log_prob = sample_from(mean, log_std, source)
     q = sp.critic.apply(learner.critic_params, obs, action)
     alpha = jnp.exp(learner.log_alpha)
     return jnp.mean(alpha * log_prob - jnp.min(q, axis=0)), log_prob
+
+
+def actor_loss(sp: SACSpec, actor_params, learner: SACLearner, obs: jax.Array, source):
+    """``policy_objective`` of the actor at ``actor_params`` on obs [B, D]. -> (loss [], log pi [B])."""
+    mean, log_std = sp.actor.apply(actor_params, obs)
+    return policy_objective(sp, mean, log_std, learner, obs, source)
 
 
 def alpha_loss(log_alpha: jax.Array, log_prob: jax.Array, target: float) -> jax.Array:
@@ -143,7 +167,7 @@ def alpha_loss(log_alpha: jax.Array, log_prob: jax.Array, target: float) -> jax.
 
 
 def critic_step(sp: SACSpec, learner: SACLearner, batch: dict, source):
-    """One Adam step of both critics (``source``: a key or ``Noise`` for the next actions).
+    """One Adam step of both critics (``source``: a key, ``Noise`` or ``Drawn`` next actions).
     -> (learner, {critic_loss, q_mean})."""
     (loss, q_mean), grads = jax.value_and_grad(partial(critic_loss, sp), has_aux=True)(
         learner.critic_params, learner, batch, source
@@ -162,9 +186,13 @@ def actor_step(sp: SACSpec, learner: SACLearner, obs: jax.Array, source):
     (loss, log_prob), grads = jax.value_and_grad(partial(actor_loss, sp), has_aux=True)(
         learner.actor_params, learner, obs, source
     )
+    return _actor_adam(sp, learner, grads), log_prob, {"actor_loss": loss}
+
+
+def _actor_adam(sp: SACSpec, learner: SACLearner, grads) -> SACLearner:
     updates, opt = sp.tx.update(grads, learner.actor_opt, learner.actor_params)
     params = optax.apply_updates(learner.actor_params, updates)
-    return learner.replace(actor_params=params, actor_opt=opt), log_prob, {"actor_loss": loss}
+    return learner.replace(actor_params=params, actor_opt=opt)
 
 
 def temperature_step(sp: SACSpec, learner: SACLearner, log_prob: jax.Array):
@@ -193,7 +221,32 @@ def target_step(sp: SACSpec, learner: SACLearner) -> SACLearner:
 def learn(sp: SACSpec, learner: SACLearner, batch: dict, next_src, src):
     """Critics, actor, temperature, then the targets, on one minibatch (leaves [B, ...]).
     -> (learner, metrics of scalars)."""
+    if sp.cfg.shared_actor_pass:
+        return learn_shared(sp, learner, batch, next_src, src)
     learner, c_m = critic_step(sp, learner, batch, next_src)
     learner, log_prob, a_m = actor_step(sp, learner, batch["obs"], src)
     learner, t_m = temperature_step(sp, learner, log_prob)
     return target_step(sp, learner), {**c_m, **a_m, **t_m}
+
+
+def learn_shared(sp: SACSpec, learner: SACLearner, batch: dict, next_src, src):
+    """``learn`` with one actor pass instead of two. The critics' step leaves the actor as it
+    was, so the next actions of their target and the actions of the actor's own step come from
+    one forward pass over [next_obs; obs] [2B, D], and the actor's gradient is pulled back
+    through that pass (zero cotangent on the next-observation half): the same arithmetic, one
+    chain of the actor's dots fewer per update. -> (learner, metrics of scalars)."""
+    b = batch["obs"].shape[0]
+    both = jnp.concatenate([batch["next_obs"], batch["obs"]], axis=0)
+    (mean, log_std), pullback = jax.vjp(
+        lambda params: sp.actor.apply(params, both), learner.actor_params
+    )
+    drawn = Drawn(*sample_from(mean[:b], log_std[:b], next_src))
+    learner, c_m = critic_step(sp, learner, batch, drawn)
+    objective = partial(policy_objective, sp, learner=learner, obs=batch["obs"], source=src)
+    (loss, log_prob), heads = jax.value_and_grad(objective, argnums=(0, 1), has_aux=True)(
+        mean[b:], log_std[b:]
+    )
+    (grads,) = pullback(tuple(jnp.concatenate([jnp.zeros_like(g), g]) for g in heads))
+    learner = _actor_adam(sp, learner, grads)
+    learner, t_m = temperature_step(sp, learner, log_prob)
+    return target_step(sp, learner), {**c_m, "actor_loss": loss, **t_m}
