@@ -220,6 +220,28 @@ def test_a_gpu_trace_is_counted_per_kernel_and_per_xla_op(tmp_path):
     assert count_kernels(str(tmp_path / "nothing"))["by_op"] is None
 
 
+def test_the_driver_packs_checkpoints_only_when_asked(tmp_path):
+    """drive.py's archive leaves out TensorBoard files and locks, and a run's checkpoint unless
+    --keep-checkpoints (a step that a later machine resumes from the archive)."""
+    import tarfile
+
+    sys.path.insert(0, ROOT)
+    from benchmarks.gpu.drive import pack
+
+    run = tmp_path / "work" / "step"
+    for rel in ("config.yaml", "summary.json", "checkpoint/state.msgpack", "tb/events", ".lock"):
+        (run / rel).parent.mkdir(parents=True, exist_ok=True)
+        (run / rel).write_text(rel)
+    kept = {}
+    for flag in (False, True):
+        archive = tmp_path / f"drive_{flag}.tgz"
+        pack(str(tmp_path / "work"), str(archive), checkpoints=flag)
+        with tarfile.open(archive) as tar:
+            kept[flag] = {m.name for m in tar.getmembers() if m.isfile()}
+    assert kept[False] == {"./step/config.yaml", "./step/summary.json"}
+    assert kept[True] == kept[False] | {"./step/checkpoint/state.msgpack"}
+
+
 def test_seeds_small(tmp_path):
     path = tmp_path / "seeds.json"
     script = os.path.join(ROOT, "benchmarks", "seeds.py")

@@ -24,7 +24,10 @@ wrote, but checkpoints and TensorBoard files, is packed into ``<out>/drive_<plan
 ``<out>/drive_<plan>.json`` recording each step's command, seconds and exit code, the device,
 versions and commit (prefixed names, so that a step's own ``{out}/<plan>.json`` is never
 overwritten). ``--detach`` runs the driver in the background, past the end of the GPU call that
-started it, and ``--wait S`` in a later call on the same machine follows it.
+started it, and ``--wait S`` in a later call on the same machine follows it. A step longer than
+one machine's time: ``--keep-checkpoints`` packs its checkpoint too, and a later call on another
+machine unpacks the archive into its ``--work`` (``tar xzf drive_<plan>.tgz -C WORK``) and runs
+the same plan, which resumes the step from it.
 """
 
 from __future__ import annotations
@@ -104,10 +107,16 @@ def complete(step: dict, work: str) -> bool:
     return bool(record.get("complete") or record.get("wall_seconds"))
 
 
-def pack(work: str, archive: str) -> None:
+def pack(work: str, archive: str, checkpoints: bool = False) -> None:
+    """Everything under ``work`` into ``archive`` but TensorBoard files and locks, and the
+    checkpoints only where ``checkpoints`` (a run that a later machine resumes)."""
+
     def keep(info):
         parts = info.name.split("/")
-        return None if "checkpoint" in parts or "tb" in parts or parts[-1] == ".lock" else info
+        dropped = (
+            "tb" in parts or parts[-1] == ".lock" or (not checkpoints and "checkpoint" in parts)
+        )
+        return None if dropped else info
 
     with tarfile.open(archive, "w:gz") as tar:
         tar.add(work, arcname=".", filter=keep)
@@ -201,6 +210,11 @@ def main(argv=None):
     p.add_argument("--at-once", type=int, default=None, help="steps side by side (plan's at_once)")
     p.add_argument("--detach", action="store_true", help="run in the background (see --wait)")
     p.add_argument("--wait", type=float, default=None, help="follow a detached driver S seconds")
+    p.add_argument(
+        "--keep-checkpoints",
+        action="store_true",
+        help="pack the runs' checkpoints too, for a step that another machine resumes",
+    )
     args = p.parse_args(argv)
     if args.wait is not None:
         if not args.work:
@@ -249,7 +263,7 @@ def main(argv=None):
     record = {**environment_record(sys.argv), "plan": args.plan, "steps": steps}
     with open(os.path.join(out, f"drive_{name}.json"), "w") as f:
         json.dump(record, f, indent=2)
-    pack(work, os.path.join(out, f"drive_{name}.tgz"))
+    pack(work, os.path.join(out, f"drive_{name}.tgz"), args.keep_checkpoints)
     for row in steps:
         print(f"| {row['name']} | {row['status']} | {row.get('seconds', 0):.0f} s |")
     return record
