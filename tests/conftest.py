@@ -122,6 +122,43 @@ def pytest_addoption(parser):
         help="read the quick study the last full test run made (pytest's cache) instead of "
         "running it again: for a second pass over tests that only read it (.ci/run's browser test)",
     )
+    parser.addoption(
+        "--compile-census",
+        metavar="FILE",
+        default=None,
+        help="write to FILE, per test, the XLA programs it added to the session's compilation "
+        "cache (what the suite compiles, and where; exact without xdist: -p no:xdist)",
+    )
+
+
+_CENSUS: dict = {}
+
+
+def _cache_entries() -> set:
+    d = os.environ["JAX_COMPILATION_CACHE_DIR"]
+    return {n for n in os.listdir(d) if n.endswith("-cache")} if os.path.isdir(d) else set()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    if not item.config.getoption("--compile-census"):
+        yield
+        return
+    before = _cache_entries()
+    yield
+    added = sorted(_cache_entries() - before)
+    if added:  # a program's name: its function's, less the cache key's hash
+        _CENSUS[item.nodeid] = [n.rsplit("-", 2)[0] for n in added]
+
+
+def pytest_sessionfinish(session):
+    path = session.config.getoption("--compile-census")
+    if path and _CENSUS:
+        worker = os.environ.get("PYTEST_XDIST_WORKER")
+        path = f"{path}.{worker}" if worker else path
+        ranked = sorted(_CENSUS.items(), key=lambda kv: -len(kv[1]))
+        with open(path, "w") as f:
+            json.dump({test: {"programs": len(p), "names": p} for test, p in ranked}, f, indent=1)
 
 
 @pytest.fixture(scope="session")
