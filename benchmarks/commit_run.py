@@ -25,8 +25,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 # benchmarks/results/ tracked: with the 19 MiB wheelhouse and the GL loaders a GPU call then carries
-# about 48 MiB of the 64 MiB it may (benchmarks/gpu/carry.py measures it before a call)
-LIMIT_BYTES = 28 * 2**20
+# about 40 MiB of the 64 MiB it may (benchmarks/gpu/carry.py measures it before a call)
+LIMIT_BYTES = 20 * 2**20
 SKIP_DIRS = ("checkpoint", "tb")
 SKIP_SUFFIXES = (".mp4", ".npz", ".lock")
 

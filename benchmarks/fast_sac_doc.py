@@ -169,8 +169,8 @@ def pair_section() -> list[str]:
         "fast SAC's last evaluation by then. Gymnasium: the final policies replayed on CPU "
         "MuJoCo (10 episodes per seed). Fast SAC on Hopper is its preset (64 updates of 1,024 "
         "per vectorised step, 3.07M steps) and, beside it, HalfCheetah's form (4 updates of "
-        "4,096, 10.24M steps). The fast SAC presets keep their policy files here; the others "
-        "keep their sha256 (the replayable tuned PPO runs are runs/tuned_ppo_*_h100).",
+        "4,096, 10.24M steps). These runs keep their policies' sha256, their Gymnasium replays as "
+        "recorded (the replayable tuned PPO runs are runs/tuned_ppo_*_h100).",
         "",
         "| body | run | compile s | training s | MJX final | Gymnasium | fast SAC at PPO's "
         "training s | at PPO's compile + training s |",

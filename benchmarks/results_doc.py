@@ -161,10 +161,13 @@ def replaced_section() -> list[str]:
     is marked."""
     lines = [
         "A run marked (sha256) keeps its policy's digest (`policy.sha256`) instead of the file: "
-        "a run kept for its curve (stopped runs, a same-card timing reference) or a byte-identical "
-        "twin (`determinism_.../deterministic_b` has `deterministic_a`'s digest, which is the "
-        "determinism claim). Its Gymnasium column is its replay as recorded. The results folder is "
-        "held to 28 MiB (`tests/test_results.py`) so that a GPU call carries it; "
+        "a run kept for its curve (stopped runs, a same-card timing reference), a byte-identical "
+        "pair (`determinism_.../deterministic_a` and `deterministic_b` have one digest, which is "
+        "the determinism claim), a CPU run (a CPU rerun of its command is bit-identical, so the "
+        "digest checks it: `zoo_ppo_halfcheetah_cpu`) or a run whose replay is recorded and whose "
+        "file the folder's limit could not hold (the fast SAC pair). Its Gymnasium column is its "
+        "replay as recorded. The results folder is held to 20 MiB (`tests/test_results.py`) so "
+        "that a GPU call carries it; "
         "`benchmarks/commit_run.py` copies a run in its committed form.",
         "",
         "### Replaced runs",

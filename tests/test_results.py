@@ -114,7 +114,7 @@ def test_metrics_keep_every_float32_exactly_in_their_shortest_form(tmp_path):
 
 
 def test_the_committed_results_stay_within_their_limit_and_every_run_replays():
-    """benchmarks/results/ as git tracks it holds at most LIMIT_BYTES, 28 MiB (a GPU call carries
+    """benchmarks/results/ as git tracks it holds at most LIMIT_BYTES, 20 MiB (a GPU call carries
     the whole checkout, 64 MiB at most, beside its wheels); no MP4s (a run keeps its mosaic
     still); every committed run keeps its policy file, or its sha256 where docs/results.md says
     why."""
