@@ -80,6 +80,15 @@ def _pm(mean, std) -> str:
     return f"{mean:,.0f} ± {std:,.0f}"
 
 
+def gymnasium_cell(g: dict | None) -> str:
+    """A run's Gymnasium replay (its gymnasium_eval.json, None: none) as "mean ± std (seeds
+    within tolerance / seeds)"."""
+    if g is None:
+        return "not checked"
+    within = g["within_tolerance_per_seed"]
+    return f"{_pm(g['gymnasium_mean'], g['gymnasium_std'])} ({sum(within)}/{len(within)})"
+
+
 def run_rows(dirs: list[str] | None = None) -> list[str]:
     """The runs table: every run under runs/, or ``dirs``."""
     rows = [
@@ -97,8 +106,7 @@ def run_rows(dirs: list[str] | None = None) -> list[str]:
         gym_path = os.path.join(d, "gymnasium_eval.json")
         if os.path.exists(gym_path):
             g = _read(gym_path)
-            within = g["within_tolerance_per_seed"]
-            gym = f"{_pm(g['gymnasium_mean'], g['gymnasium_std'])} ({sum(within)}/{len(within)})"
+            gym = gymnasium_cell(g)
             sp = episode_spread(g["gymnasium_returns"])
             q = sp["quantiles"]
             episodes = (
@@ -106,7 +114,7 @@ def run_rows(dirs: list[str] | None = None) -> list[str]:
                 f"({100 * sp['failed_share']:.0f}% of {sp['episodes']})"
             )
         else:
-            gym = episodes = "not checked"
+            gym, episodes = gymnasium_cell(None), "not checked"
         wall = s["compile_seconds"] + s["run_seconds"]
         steps = f"{s['env_steps_per_seed']:,}" + ("" if s["complete"] else " (stopped)")
         digest = "" if os.path.exists(os.path.join(d, "policy.msgpack")) else " (sha256)"

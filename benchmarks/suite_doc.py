@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import os
 
-from benchmarks.results_doc import RESULTS, _pm, _read
+from benchmarks.results_doc import RESULTS, _pm, _read, gymnasium_cell
 
 SUITE = "runs/suite_h200"  # benchmarks/plans/suite.toml's run steps, on one H200
 RECORD = "suite_h200.json"  # the driver's record of those steps: commands, seconds, exit codes
@@ -70,12 +70,7 @@ def suite_section() -> list[str]:
         d = os.path.join(RESULTS, rel)
         s = _read(os.path.join(d, "summary.json"))
         gym_path = os.path.join(d, "gymnasium_eval.json")
-        if os.path.exists(gym_path):
-            g = _read(gym_path)
-            within = g["within_tolerance_per_seed"]
-            gym = f"{_pm(g['gymnasium_mean'], g['gymnasium_std'])} ({sum(within)}/{len(within)})"
-        else:
-            gym = "not checked"
+        gym = gymnasium_cell(_read(gym_path) if os.path.exists(gym_path) else None)
         cleanrl, zoo = PUBLIC[(body, algo)]
         lines.append(
             f"| {body} | [{LABELS[algo]}](../benchmarks/results/{rel}/) "
