@@ -1,3 +1,4 @@
+import dataclasses
 import json
 import os
 import shutil
@@ -58,6 +59,45 @@ def renders():
 
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+@dataclasses.dataclass
+class Ran:
+    """What an entry point's ``main(args)`` left when called in this process: its exit code,
+    what it printed, and its seconds (the fields of a completed process that tests read)."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+    seconds: float
+
+
+@pytest.fixture
+def entry(capfd, monkeypatch):
+    """Calls ``module.main(args)`` in this process, in ``cwd`` -> ``Ran``: an exit by SystemExit
+    gives its code, a return 0; any other exception fails the test, as a traceback would on the
+    command line. For the error paths and quick commands, which need no process of their own:
+    each entry point's own process is checked once, without a traceback, by test_hostile.py."""
+    import importlib
+    import time
+
+    def call(module: str, args, cwd=None) -> Ran:
+        main = importlib.import_module(module).main
+        if cwd is not None:
+            monkeypatch.chdir(cwd)
+        monkeypatch.setattr(sys, "argv", [module, *args])
+        capfd.readouterr()
+        t0 = time.perf_counter()
+        code = 0
+        try:
+            main(list(args))
+        except SystemExit as stop:
+            code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
+        seconds = time.perf_counter() - t0
+        out = capfd.readouterr()
+        return Ran(code, out.out, out.err, seconds)
+
+    return call
 
 
 def in_venv(env_dir, command, *args, cwd, timeout=300):

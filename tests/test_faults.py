@@ -66,9 +66,9 @@ def test_a_second_process_on_a_running_directory_is_refused(tmp_path):
     assert checkpoint.latest(os.path.join(d, "checkpoint")) is not None
 
 
-def test_resuming_a_finished_run_changes_nothing(finished):
+def test_resuming_a_finished_run_changes_nothing(finished, entry):
     before = {n: os.path.getmtime(os.path.join(finished, n)) for n in os.listdir(finished)}
-    out = cli([f"resume={finished}"])
+    out = entry("rlbench.run", [f"resume={finished}"])
     assert out.returncode == 0 and "is complete" in out.stdout
     after = {n: os.path.getmtime(os.path.join(finished, n)) for n in os.listdir(finished)}
     assert {k: v for k, v in after.items() if k != ".lock"} == {
@@ -76,7 +76,7 @@ def test_resuming_a_finished_run_changes_nothing(finished):
     }
 
 
-def test_total_steps_extends_a_run_and_the_first_command_is_kept(finished, tmp_path):
+def test_total_steps_extends_a_run_and_the_first_command_is_kept(finished, tmp_path, entry):
     """Extending a finished run runs the program it compiled before (the run's length is an
     argument of its chunks, not a constant), so it prints no compile line, only the load from
     the compilation cache; its metrics and policy equal those of a run made with that length
@@ -108,7 +108,7 @@ def test_total_steps_extends_a_run_and_the_first_command_is_kept(finished, tmp_p
         open(os.path.join(whole, "policy.msgpack"), "rb") as b,
     ):
         assert a.read() == b.read()
-    out = cli([f"resume={d}", "total_steps=4000"])
+    out = entry("rlbench.run", [f"resume={d}", "total_steps=4000"])
     assert out.returncode == 2 and "total_steps" in out.stderr
 
 
@@ -130,21 +130,22 @@ def _break(d, how):
 
 
 @pytest.mark.parametrize("how", ["truncated", "config edited", "other algorithm"])
-def test_a_damaged_or_mismatched_checkpoint_is_refused_before_compiling(finished, tmp_path, how):
+def test_a_damaged_or_mismatched_checkpoint_is_refused_before_compiling(
+    finished, tmp_path, how, entry
+):
     d = str(tmp_path / "broken")
     shutil.copytree(finished, d)
     os.remove(os.path.join(d, "summary.json"))  # an unfinished run, so resume restores
     _break(d, how)
-    t0 = time.perf_counter()
-    out = cli([f"resume={d}"])
+    out = entry("rlbench.run", [f"resume={d}"])
     assert out.returncode == 2, out.stderr[-2000:]
-    assert "checkpoint" in out.stderr and "Traceback" not in out.stderr, out.stderr
+    assert "checkpoint" in out.stderr, out.stderr
     assert "compiling" not in out.stderr
-    assert time.perf_counter() - t0 < 60
+    assert out.seconds < 60
 
 
 @pytest.mark.parametrize("how", ["garbage", "truncated", "another run's"])
-def test_a_damaged_policy_file_is_named(finished, tmp_path, how):
+def test_a_damaged_policy_file_is_named(finished, tmp_path, how, entry):
     d = str(tmp_path / "policy")
     shutil.copytree(finished, d, ignore=shutil.ignore_patterns("checkpoint"))
     path = os.path.join(d, results.POLICY_FILE)
@@ -156,9 +157,8 @@ def test_a_damaged_policy_file_is_named(finished, tmp_path, how):
     else:
         text = open(os.path.join(d, "config.yaml")).read()
         open(os.path.join(d, "config.yaml"), "w").write(text.replace("- 64\n", "- 32\n", 1))
-    out = cli([d], module="rlbench.evaluate")
+    out = entry("rlbench.evaluate", [d])
     assert out.returncode == 2 and results.POLICY_FILE in out.stderr, out.stderr[-1500:]
-    assert "Traceback" not in out.stderr
 
 
 def test_ctrl_c_during_compilation_ends_in_one_line_and_resume_starts_over(tmp_path):

@@ -97,27 +97,10 @@ RUN_BAD = [
 ]
 
 
-def call_main(module: str, args: list[str], cwd, capfd, monkeypatch):
-    """``module.main(args)`` in this process, in ``cwd``: (exit code, stderr, seconds). An
-    exception other than SystemExit fails the test, as a traceback would on the command line
-    (each entry point's own process is checked once, by test_every_entry_point_...)."""
-    import importlib
-
-    main = importlib.import_module(module).main
-    monkeypatch.chdir(cwd)
-    monkeypatch.setattr(sys, "argv", [module, *args])
-    capfd.readouterr()
-    t0 = time.perf_counter()
-    with pytest.raises(SystemExit) as stop:
-        main(list(args))
-    seconds = time.perf_counter() - t0
-    code = stop.value.code
-    return (code if isinstance(code, int) else 1), capfd.readouterr().err.strip(), seconds
-
-
 @pytest.mark.parametrize("args,named", RUN_BAD, ids=[" ".join(a) for a, _ in RUN_BAD])
-def test_run_refuses_bad_input_in_one_line(args, named, tmp_path, capfd, monkeypatch):
-    code, err, seconds = call_main("rlbench.run", args, tmp_path, capfd, monkeypatch)
+def test_run_refuses_bad_input_in_one_line(args, named, tmp_path, entry):
+    ran = entry("rlbench.run", args, tmp_path)
+    code, err, seconds = ran.returncode, ran.stderr.strip(), ran.seconds
     assert code != 0, err
     assert named in err, err
     assert len([ln for ln in err.splitlines() if ln.startswith("rlbench")]) >= 1
@@ -149,17 +132,17 @@ def test_every_entry_point_refuses_in_its_own_process_without_a_traceback(
     assert seconds < 60
 
 
-def test_resume_refuses_every_override_but_total_steps(fake_run, tmp_path):
-    out, _ = run_cli("rlbench.run", [f"resume={fake_run}", "algo.learning_rate=-5"], tmp_path)
+def test_resume_refuses_every_override_but_total_steps(fake_run, tmp_path, entry):
+    out = entry("rlbench.run", [f"resume={fake_run}", "algo.learning_rate=-5"], tmp_path)
     assert out.returncode == 2 and "algo.learning_rate" in out.stderr
-    assert "only total_steps=" in out.stderr and "Traceback" not in out.stderr
-    out, _ = run_cli("rlbench.run", [f"resume={fake_run}", "total_steps=abc"], tmp_path)
+    assert "only total_steps=" in out.stderr
+    out = entry("rlbench.run", [f"resume={fake_run}", "total_steps=abc"], tmp_path)
     assert out.returncode == 2 and "total_steps" in out.stderr
 
 
-def test_a_new_run_is_never_pointed_at_an_existing_one(fake_run, tmp_path):
+def test_a_new_run_is_never_pointed_at_an_existing_one(fake_run, tmp_path, entry):
     before = sorted(os.listdir(fake_run))
-    out, _ = run_cli("rlbench.run", ["env=pointmass", f"hydra.run.dir={fake_run}"], tmp_path)
+    out = entry("rlbench.run", ["env=pointmass", f"hydra.run.dir={fake_run}"], tmp_path)
     assert out.returncode == 2 and fake_run in out.stderr and f"resume={fake_run}" in out.stderr
     assert sorted(os.listdir(fake_run)) == before  # nothing deleted or mixed in
 
@@ -210,12 +193,11 @@ def damaged(tmp_path_factory, fake_run):
 @pytest.mark.parametrize(
     "module,args,named", TOOLS_BAD, ids=[f"{m} {' '.join(a)}" for m, a, _ in TOOLS_BAD]
 )
-def test_tools_explain_bad_input_in_one_line(
-    module, args, named, damaged, tmp_path, capfd, monkeypatch
-):
+def test_tools_explain_bad_input_in_one_line(module, args, named, damaged, tmp_path, entry):
     args = [a.format(**damaged) for a in args]
     args += ["--out", str(tmp_path / "r")] if "report" in module else []
-    code, err, seconds = call_main(module, args, tmp_path, capfd, monkeypatch)
+    ran = entry(module, args, tmp_path)
+    code, err, seconds = ran.returncode, ran.stderr.strip(), ran.seconds
     assert code != 0, err
     assert named in err, err
     assert seconds < 60

@@ -178,9 +178,10 @@ def test_sigterm_stops_cleanly_and_keeps_what_was_written(tmp_path):
     assert results.read_metrics(d)["env_steps"].shape[1] == s["iterations"]
 
 
-def test_invalid_config_fails_fast_with_the_field(tmp_path):
-    out = run(["algo=ppo", "algo.num_minibatches=7"], str(tmp_path / "bad"))
-    assert out.returncode == 2
+def test_invalid_config_fails_fast_with_the_field(tmp_path, entry):
+    bad = f"hydra.run.dir={tmp_path / 'bad'}"
+    out = entry("rlbench.run", ["algo=ppo", "algo.num_minibatches=7", bad])
+    assert out.returncode == 2 and not (tmp_path / "bad").exists()
     assert "algo.num_minibatches" in out.stderr and "divisor" in out.stderr
 
 
