@@ -97,9 +97,10 @@ def updates_program(cfg, env, blocks: int):
 
 def count_kernels(trace_dir: str) -> dict:
     """Device kernels and memory copies in a jax.profiler trace (perfetto JSON): GPU stream
-    events, and ``by_op``: per XLA op (the event's ``hlo_op``, else its kernel name) its kernel
-    name, launches and summed microseconds, longest first. None where the trace holds no device
-    streams (a CPU)."""
+    events, and ``by_op``: per XLA op (the event's ``hlo_op``, else its kernel name) and kernel
+    name, launches and summed microseconds, longest first. Keyed by both: an op that launches
+    several kernels (a command buffer, XLA's CUDA graph of a loop body, holds every kernel of
+    the update) lists each of them. None where the trace holds no device streams (a CPU)."""
     none = {"kernels": None, "copies": None, "kernel_us": None, "by_op": None}
     paths = glob.glob(os.path.join(trace_dir, "**", "perfetto_trace.json.gz"), recursive=True)
     if not paths:
@@ -125,7 +126,8 @@ def count_kernels(trace_dir: str) -> dict:
         us = float(e.get("dur", 0.0))
         kernel_us += us
         op = (e.get("args") or {}).get("hlo_op") or e["name"]
-        entry = by_op.setdefault(op, {"op": op, "kernel": e["name"], "launches": 0, "us": 0.0})
+        key = (op, e["name"])
+        entry = by_op.setdefault(key, {"op": op, "kernel": e["name"], "launches": 0, "us": 0.0})
         entry["launches"] += 1
         entry["us"] += us
     if kernels == 0:

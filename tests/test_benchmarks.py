@@ -154,7 +154,8 @@ def test_sac_speed_small(tmp_path):
 def test_a_gpu_trace_is_counted_per_kernel_and_per_xla_op(tmp_path):
     """sac_speed.py's trace reader on a perfetto trace as jax.profiler writes it for a GPU: only
     the GPU's stream events count, copies apart; each XLA op's launches and microseconds are
-    summed, longest first, and divided per update."""
+    summed per kernel, longest first, and divided per update; a command buffer (one op holding a
+    loop body's kernels) lists each of its kernels."""
     import gzip
 
     sys.path.insert(0, ROOT)
@@ -188,6 +189,8 @@ def test_a_gpu_trace_is_counted_per_kernel_and_per_xla_op(tmp_path):
             kernel("loop_add_fusion", 1.0, "fusion.2", tid=8),  # not a stream: an op span
             kernel("Memcpy DtoD", 2.0),
             kernel("cpu_kernel", 9.0, "dot.3", tid=9, pid=host),  # not the GPU
+            kernel("input_concatenate_fusion", 0.75, "command_buffer_4"),
+            kernel("gemm_relu_fusion", 1.5, "command_buffer_4"),
         ]
     events.append(kernel("unnamed_kernel", 0.5))
     d = tmp_path / "plugins" / "profile" / "run"
@@ -195,12 +198,14 @@ def test_a_gpu_trace_is_counted_per_kernel_and_per_xla_op(tmp_path):
     with gzip.open(d / "perfetto_trace.json.gz", "wt") as f:
         json.dump({"traceEvents": events}, f)
     k = count_kernels(str(tmp_path))
-    assert (k["kernels"], k["copies"], k["kernel_us"]) == (7, 2, 18.5)
-    assert [(x["op"], x["launches"], x["us"]) for x in k["by_op"]] == [
-        ("dot.3", 2, 10.0),
-        ("dot.7", 2, 6.0),
-        ("fusion.2", 2, 2.0),
-        ("unnamed_kernel", 1, 0.5),
+    assert (k["kernels"], k["copies"], k["kernel_us"]) == (11, 2, 23.0)
+    assert [(x["op"], x["kernel"], x["launches"], x["us"]) for x in k["by_op"]] == [
+        ("dot.3", "sm90_xmma_gemm_f32f32", 2, 10.0),
+        ("dot.7", "sm90_xmma_gemm_f32f32", 2, 6.0),
+        ("command_buffer_4", "gemm_relu_fusion", 2, 3.0),
+        ("fusion.2", "loop_add_fusion", 2, 2.0),
+        ("command_buffer_4", "input_concatenate_fusion", 2, 1.5),
+        ("unnamed_kernel", "unnamed_kernel", 1, 0.5),
     ]
     rows = per_update(k["by_op"], 2, top=2)
     assert rows == [
